@@ -1,0 +1,142 @@
+//! `granseg bench ...`: throughput measurements (never timed tests).
+
+use crate::figures;
+use crate::table::{Cell, Format, Table};
+use anyhow::Result;
+use clap::{Args, Subcommand};
+use granseg_theory::temperature_ratio::{chi_case_i, chi_case_ii};
+use granseg_theory::{lambda, lambda_at, marginal_mu, Case, Dim, MarginalScan, Mechanics};
+use std::hint::black_box;
+use std::time::Instant;
+
+#[derive(Debug, Subcommand)]
+pub enum BenchCommand {
+    /// Kinetic theory on one core: Lambda evaluations, chi solves, the `figures` tables and a
+    /// 100 x 100 (omega, mu) map of Lambda.
+    Theory(BenchArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Output format (table or json).
+    #[arg(long, value_enum, default_value = "table")]
+    pub format: Format,
+}
+
+pub fn run(cmd: &BenchCommand) -> Result<()> {
+    match cmd {
+        BenchCommand::Theory(args) => theory(args.format),
+    }
+}
+
+/// Seconds taken by `f`.
+fn seconds(f: impl FnOnce()) -> f64 {
+    let start = Instant::now();
+    f();
+    start.elapsed().as_secs_f64()
+}
+
+/// 1000 parameter points spread over the paper's range (α = α0 ∈ [0.5, 1], μ ∈ [1/4, 4]).
+fn grid() -> Vec<Mechanics> {
+    let mut out = Vec::new();
+    for i in 0..10 {
+        for j in 0..10 {
+            for k in 0..10 {
+                let alpha = 0.5 + 0.05 * i as f64;
+                let mu = 0.25 * 16f64.powf(j as f64 / 9.0);
+                let omega = 0.5 + 0.15 * k as f64;
+                out.push(Mechanics::new(alpha, alpha, mu, omega, Dim::Three).expect("valid grid"));
+            }
+        }
+    }
+    out
+}
+
+fn rate(count: usize, f: impl Fn()) -> f64 {
+    let reps = 20;
+    count as f64 * reps as f64 / seconds(|| (0..reps).for_each(|_| f()))
+}
+
+fn theory(format: Format) -> Result<()> {
+    let points = grid();
+    let lambda_rate = rate(points.len(), || {
+        for m in &points {
+            black_box(lambda_at(black_box(m), black_box(1.3)));
+        }
+    });
+    let chi_i_rate = rate(points.len(), || {
+        for m in &points {
+            black_box(chi_case_i(black_box(m)).ok());
+        }
+    });
+    let chi_ii_rate = rate(points.len(), || {
+        for m in &points {
+            black_box(chi_case_ii(black_box(m)).ok());
+        }
+    });
+    let figures_seconds = seconds(|| {
+        black_box(figures::tables().ok());
+    });
+    let map = |case: Case| {
+        seconds(|| {
+            for i in 0..100 {
+                let omega = 0.5 + 1.5 * i as f64 / 99.0;
+                for j in 0..100 {
+                    let mu = 0.1 * 100f64.powf(j as f64 / 99.0);
+                    let m = Mechanics::new(0.9, 0.7, mu, omega, Dim::Three).expect("valid map point");
+                    black_box(lambda(&m, case).ok());
+                }
+            }
+        })
+    };
+    let (map_i, map_ii) = (map(Case::I), map(Case::II));
+    let curve_seconds = seconds(|| {
+        for i in 0..100 {
+            let omega = 0.5 + 1.5 * i as f64 / 99.0;
+            let base = Mechanics::new(0.9, 0.7, 1.0, omega, Dim::Three).expect("valid");
+            for case in Case::ALL {
+                black_box(marginal_mu(&base, case, &MarginalScan::default()).ok());
+            }
+        }
+    });
+    let mut t = Table::new("granseg theory benchmark (one core)", vec!["quantity", "value", "unit"]);
+    let rows: [(&str, f64, &str); 7] = [
+        (
+            "lambda_evaluations_per_second",
+            lambda_rate,
+            "1/s (Lambda at fixed chi)",
+        ),
+        ("chi_i_solves_per_second", chi_i_rate, "1/s"),
+        ("chi_ii_solves_per_second", chi_ii_rate, "1/s"),
+        ("figures_seconds", figures_seconds, "s (all tables of `theory figures`)"),
+        (
+            "lambda_map_100x100_case_i_seconds",
+            map_i,
+            "s (Lambda on 100 omega x 100 mu, chi solved)",
+        ),
+        ("lambda_map_100x100_case_ii_seconds", map_ii, "s"),
+        (
+            "marginal_curve_100_omega_both_cases_seconds",
+            curve_seconds,
+            "s (400-point mu scan + Brent each)",
+        ),
+    ];
+    if format == Format::Json {
+        let object: serde_json::Map<String, serde_json::Value> = rows
+            .iter()
+            .map(|(k, v, _)| (k.to_string(), serde_json::Value::from(*v)))
+            .collect();
+        println!("{}", serde_json::to_string_pretty(&object)?);
+    } else {
+        for (k, v, u) in rows {
+            t.push(vec![k.into(), Cell::from(v), u.into()]);
+        }
+        t.write(
+            &mut std::io::stdout().lock(),
+            format,
+            "granseg bench theory",
+            "see the unit column",
+        )?;
+    }
+    Ok(())
+}

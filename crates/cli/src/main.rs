@@ -1,0 +1,112 @@
+//! `granseg`: kinetic theory and simulation of impurity segregation in a driven granular gas
+//! (Vega Reyes, Garzó, Khalil, PRE 89, 052206 (2014)).
+
+mod bench;
+mod figures;
+mod output;
+mod table;
+mod theory_cmd;
+mod values;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+const LONG_ABOUT: &str = "\
+granseg predicts and simulates the segregation of an impurity (intruder) in a dilute driven \
+granular gas between two thermal walls at T- (bottom) and T+ (top), in the two uniform-heat-flux \
+states of Vega Reyes, Garzo & Khalil, PRE 89, 052206 (2014):
+  Case I   white-noise forcing, no shear;
+  Case II  boundary shear, no volume forcing.
+
+The thermal diffusion factor Lambda decides where the impurity goes: Lambda < 0, to the hot wall; \
+Lambda > 0, to the cold wall; Lambda = 0 on the marginal curve.
+
+Units: sigma = m = 1 for the gas, temperatures in units of the gas temperature T (T- for \
+profiles), rates in units of nu = n sigma^(d-1) sqrt(2T/m).
+
+Examples:
+  granseg theory figures                       the theory tables of the paper's Figs. 1-4
+  granseg theory lambda --alpha 0.5:1:11 --alpha0 0.9 --mu 2 --omega 1 --format json
+  granseg theory marginal --alpha 0.9 --alpha0 0.7 --omega 0.5,1,2
+  granseg theory profile --case I --t-ratio 5 --h 15";
+
+#[derive(Debug, Parser)]
+#[command(name = "granseg", version, about = "Granular impurity segregation: kinetic theory and simulation", long_about = LONG_ABOUT)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Kinetic theory: chi, Lambda, diffusion coefficients, marginal curve, profiles, figures.
+    #[command(subcommand)]
+    Theory(theory_cmd::TheoryCommand),
+    /// Throughput benchmarks.
+    #[command(subcommand)]
+    Bench(bench::BenchCommand),
+}
+
+/// The command line as typed, for the CSV headers.
+fn command_line() -> String {
+    let mut words: Vec<String> = std::env::args().skip(1).collect();
+    words.insert(0, "granseg".into());
+    words.join(" ")
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => return usage_error(e),
+    };
+    let result = match &cli.command {
+        Command::Theory(cmd) => theory_cmd::run(cmd, &command_line()),
+        Command::Bench(cmd) => bench::run(cmd),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.downcast_ref::<granseg_theory::TheoryError>().is_some() => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// Help and version go to stdout with success; every other parse error is one line on
+/// stderr with exit code 2.
+fn usage_error(e: clap::Error) -> ExitCode {
+    use clap::error::ErrorKind;
+    match e.kind() {
+        ErrorKind::DisplayHelp | ErrorKind::DisplayVersion | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
+            let _ = e.print();
+            if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
+                ExitCode::from(2)
+            } else {
+                ExitCode::SUCCESS
+            }
+        }
+        _ => {
+            eprintln!("{} (see --help)", one_line(&e.render().to_string()));
+            ExitCode::from(2)
+        }
+    }
+}
+
+/// Clap's message folded onto one line, without its usage and tip paragraphs.
+fn one_line(rendered: &str) -> String {
+    rendered
+        .lines()
+        .map(str::trim)
+        .filter(|l| {
+            !l.is_empty()
+                && !l.starts_with("For more information")
+                && !l.starts_with("Usage:")
+                && !l.starts_with("tip:")
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}

@@ -1,0 +1,559 @@
+//! `granseg theory ...`: the kinetic theory of VGK14 on products of parameter values.
+
+use crate::figures;
+use crate::output::write_atomically;
+use crate::table::{Cell, Format, Table, UNITS};
+use crate::values;
+use anyhow::Result;
+use clap::{Args, Subcommand, ValueEnum};
+use granseg_theory::diffusion::Thermostat;
+use granseg_theory::temperature_ratio::chi as chi_of;
+use granseg_theory::{
+    cooling, lambda_at, marginal_mu, Case, CollisionFrequencies, DiffusionCoefficients, Dim, GasShear, LtuProfile,
+    MarginalScan, Mechanics, TheoryError, TracerShear,
+};
+use std::io::Write;
+use std::path::PathBuf;
+
+#[derive(Debug, Subcommand)]
+pub enum TheoryCommand {
+    /// Temperature ratio chi = T0/T: eq. (3.3) for Case I, Grad's uniform-shear-flow
+    /// equations for Case II (with the shear rate a* and the pressure tensors P*, P0*).
+    Chi(PointArgs),
+    /// Thermal diffusion factor Lambda (eq. Lrel) at chi of each case. Lambda < 0: the
+    /// impurity goes to the hot wall; Lambda > 0: to the cold wall.
+    Lambda(PointArgs),
+    /// Collision frequencies nu1*..nu7* (A4-A10), A, B, C, D (A11-A14), and the diffusion
+    /// coefficients D0*, DT*, D* in the first (3.2) and second (A1-A3) Sonine approximations.
+    Coefficients(CoefficientArgs),
+    /// Marginal segregation curve Lambda = 0: every mass ratio mu_c at which Lambda changes
+    /// sign, for each omega (VGK14 Fig. 4). The lowest is the primary root `mu_c`.
+    Marginal(MarginalArgs),
+    /// Uniform-heat-flux bulk profiles between the walls: T(y), n(y), n0/n, the Case I noise
+    /// intensity xi^2(y) and the Case II flow u_x(y) with the wall-speed estimate U+ - U-.
+    Profile(ProfileArgs),
+    /// The theory tables behind VGK14 Figs. 1-4 (d = 3); `--out DIR` writes them as CSV.
+    Figures(FiguresArgs),
+}
+
+/// Which of the two steady states.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum CaseArg {
+    /// Case I: white-noise forcing, no shear.
+    #[value(name = "I")]
+    I,
+    /// Case II: boundary shear, no volume forcing.
+    #[value(name = "II")]
+    II,
+    /// Both cases, one row each.
+    #[value(name = "both")]
+    Both,
+}
+
+impl CaseArg {
+    fn cases(self) -> Vec<Case> {
+        match self {
+            CaseArg::I => vec![Case::I],
+            CaseArg::II => vec![Case::II],
+            CaseArg::Both => Case::ALL.to_vec(),
+        }
+    }
+}
+
+/// The thermostat term s in the second-Sonine determinant (FORMULAS.md T2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ThermostatArg {
+    /// s = mu zeta*/chi, derived for equal noise variance (default).
+    Derived,
+    /// s = zeta*, as printed in the paper's appendix.
+    Printed,
+    /// s = 0.
+    None,
+}
+
+impl From<ThermostatArg> for Thermostat {
+    fn from(t: ThermostatArg) -> Self {
+        match t {
+            ThermostatArg::Derived => Thermostat::Derived,
+            ThermostatArg::Printed => Thermostat::Printed,
+            ThermostatArg::None => Thermostat::None,
+        }
+    }
+}
+
+/// Options every theory table shares.
+#[derive(Debug, Args)]
+pub struct Common {
+    /// Case I (white noise), II (shear) or both.
+    #[arg(long, value_enum, default_value = "both", ignore_case = true)]
+    pub case: CaseArg,
+    /// Spatial dimension: 2 (disks) or 3 (spheres).
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(2..=3))]
+    pub dim: u32,
+    /// Output format.
+    #[arg(long, value_enum, default_value = "table")]
+    pub format: Format,
+}
+
+impl Common {
+    fn dim(&self) -> Dim {
+        Dim::new(self.dim).expect("clap checked the range")
+    }
+}
+
+/// The mechanical parameters; each takes a value `0.9`, a list `0.5,1,2` or a range
+/// `start:end:count`, and the table is their product.
+#[derive(Debug, Args)]
+pub struct PointArgs {
+    /// Gas-gas coefficient of restitution alpha, in (0, 1]. Every parameter takes one value
+    /// `0.9`, a list `0.5,1,2` or a range `start:end:count` (count equally spaced values,
+    /// ends included); the table holds every combination.
+    #[arg(long, default_value = "0.9", value_parser = values::alpha, allow_hyphen_values = true)]
+    pub alpha: values::Values,
+    /// Impurity-gas coefficient of restitution alpha0, in (0, 1].
+    #[arg(long, default_value = "0.9", value_parser = values::alpha0, allow_hyphen_values = true)]
+    pub alpha0: values::Values,
+    /// Mass ratio mu = m0/m > 0.
+    #[arg(long, default_value = "2", value_parser = values::mu, allow_hyphen_values = true)]
+    pub mu: values::Values,
+    /// Diameter ratio omega = sigma0/sigma > 0.
+    #[arg(long, default_value = "1", value_parser = values::omega, allow_hyphen_values = true)]
+    pub omega: values::Values,
+    #[command(flatten)]
+    pub common: Common,
+}
+
+#[derive(Debug, Args)]
+pub struct CoefficientArgs {
+    #[command(flatten)]
+    pub point: PointArgs,
+    /// Thermostat term s in the determinant of (A1)-(A3). Lambda does not depend on it.
+    #[arg(long, value_enum, default_value = "derived")]
+    pub thermostat: ThermostatArg,
+}
+
+#[derive(Debug, Args)]
+pub struct MarginalArgs {
+    /// Gas-gas coefficient of restitution alpha, in (0, 1].
+    #[arg(long, default_value = "0.9", value_parser = values::alpha, allow_hyphen_values = true)]
+    pub alpha: values::Values,
+    /// Impurity-gas coefficient of restitution alpha0, in (0, 1].
+    #[arg(long, default_value = "0.7", value_parser = values::alpha0, allow_hyphen_values = true)]
+    pub alpha0: values::Values,
+    /// Diameter ratio omega = sigma0/sigma > 0.
+    #[arg(long, default_value = "0.5:2:7", value_parser = values::omega, allow_hyphen_values = true)]
+    pub omega: values::Values,
+    /// Lower end of the mass ratios scanned for sign changes of Lambda.
+    #[arg(long, default_value_t = 0.01)]
+    pub mu_min: f64,
+    /// Upper end of the scan.
+    #[arg(long, default_value_t = 100.0)]
+    pub mu_max: f64,
+    /// Log-spaced scan points (neighbours are refined by Brent's method).
+    #[arg(long, default_value_t = 400)]
+    pub points: usize,
+    #[command(flatten)]
+    pub common: Common,
+}
+
+#[derive(Debug, Args)]
+pub struct ProfileArgs {
+    #[command(flatten)]
+    pub point: PointArgs,
+    /// Wall temperature ratio T+/T-.
+    #[arg(long, default_value_t = 5.0)]
+    pub t_ratio: f64,
+    /// Wall separation h in mean free paths of the mean density.
+    #[arg(long, default_value_t = 15.0)]
+    pub h: f64,
+    /// Number of equally spaced positions from y = -h/2 to h/2.
+    #[arg(long, default_value_t = 31, value_parser = clap::value_parser!(u32).range(2..))]
+    pub points: u32,
+}
+
+#[derive(Debug, Args)]
+pub struct FiguresArgs {
+    /// Write every table as a CSV file into this folder (created if missing).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Output format of what is printed.
+    #[arg(long, value_enum, default_value = "table")]
+    pub format: Format,
+}
+
+/// Run one theory subcommand; `command` is the command line, echoed in CSV headers.
+pub fn run(cmd: &TheoryCommand, command: &str) -> Result<()> {
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    match cmd {
+        TheoryCommand::Chi(p) => write_one(&mut out, &chi_table(p)?, p.common.format, command),
+        TheoryCommand::Lambda(p) => write_one(&mut out, &lambda_table(p)?, p.common.format, command),
+        TheoryCommand::Coefficients(c) => write_one(
+            &mut out,
+            &coefficient_table(&c.point, c.thermostat.into())?,
+            c.point.common.format,
+            command,
+        ),
+        TheoryCommand::Marginal(m) => write_one(&mut out, &marginal_table(m)?, m.common.format, command),
+        TheoryCommand::Profile(p) => profile(&mut out, p, command),
+        TheoryCommand::Figures(f) => run_figures(&mut out, f, command),
+    }
+}
+
+fn write_one(out: &mut dyn Write, table: &Table, format: Format, command: &str) -> Result<()> {
+    table.write(out, format, command, UNITS)?;
+    Ok(())
+}
+
+/// Every (mechanics, case) of the product of the parameter lists.
+pub fn points(p: &PointArgs) -> Result<Vec<(Mechanics, Case)>> {
+    let dim = p.common.dim();
+    let mut out = Vec::new();
+    for &alpha in p.alpha.iter() {
+        for &alpha0 in p.alpha0.iter() {
+            for &mu in p.mu.iter() {
+                for &omega in p.omega.iter() {
+                    let m = Mechanics::new(alpha, alpha0, mu, omega, dim)?;
+                    out.extend(p.common.case.cases().into_iter().map(|c| (m, c)));
+                }
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The leading columns of every per-point row.
+fn key_cells(m: &Mechanics, case: Case) -> Vec<Cell> {
+    vec![
+        m.alpha.into(),
+        m.alpha0.into(),
+        m.mu.into(),
+        m.omega.into(),
+        m.dim.get().into(),
+        case.name().into(),
+    ]
+}
+
+const KEY_COLUMNS: [&str; 6] = ["alpha", "alpha0", "mu", "omega", "dim", "case"];
+
+fn columns(extra: &[&'static str]) -> Vec<&'static str> {
+    KEY_COLUMNS.iter().chain(extra).copied().collect()
+}
+
+/// χ for one point, or NaN with a warning on stderr when no root exists.
+fn chi_or_warn(m: &Mechanics, case: Case) -> f64 {
+    chi_of(m, case).unwrap_or_else(|e: TheoryError| {
+        eprintln!("warning: case {case}: {e}");
+        f64::NAN
+    })
+}
+
+pub fn lambda_table(p: &PointArgs) -> Result<Table> {
+    Ok(lambda_rows(
+        "thermal diffusion factor Lambda (VGK14 eq. Lrel, second Sonine)",
+        points(p)?,
+    ))
+}
+
+/// χ and Λ at each point: the rows of `theory lambda` and of Figs. 1-3.
+pub fn lambda_rows(title: &str, points: Vec<(Mechanics, Case)>) -> Table {
+    let mut t = Table::new(title, columns(&["chi", "lambda"]));
+    for (m, case) in points {
+        let chi = chi_or_warn(&m, case);
+        let mut row = key_cells(&m, case);
+        row.extend([chi.into(), lambda_at(&m, chi).into()]);
+        t.push(row);
+    }
+    t
+}
+
+pub fn chi_table(p: &PointArgs) -> Result<Table> {
+    let mut t = Table::new(
+        "temperature ratio chi = T0/T (eq. 3.3 Case I; Grad USF Case II) and USF tensors (Case II)",
+        columns(&[
+            "chi", "zeta", "zeta0", "lambda", "a_star", "p_xx", "p_yy", "p_xy", "p0_xx", "p0_yy", "p0_xy",
+        ]),
+    );
+    for (m, case) in points(p)? {
+        let chi = chi_or_warn(&m, case);
+        let mut row = key_cells(&m, case);
+        row.extend([
+            chi.into(),
+            cooling::zeta_star(&m).into(),
+            cooling::zeta0_star(&m, chi).into(),
+            lambda_at(&m, chi).into(),
+        ]);
+        if case == Case::II && chi.is_finite() {
+            let gas = GasShear::new(&m);
+            let tracer = TracerShear::new(&m, &gas, chi);
+            row.extend(
+                [
+                    gas.a_star,
+                    gas.p_xx,
+                    gas.p_yy,
+                    gas.p_xy,
+                    tracer.p0_xx,
+                    tracer.p0_yy,
+                    tracer.p0_xy,
+                ]
+                .map(Cell::from),
+            );
+        } else {
+            row.extend(std::iter::repeat_n(Cell::Null, 7));
+        }
+        t.push(row);
+    }
+    Ok(t)
+}
+
+pub fn coefficient_table(p: &PointArgs, thermostat: Thermostat) -> Result<Table> {
+    let mut t = Table::new(
+        format!("collision frequencies (A4-A14) and diffusion coefficients (3.2, A1-A3), thermostat term {thermostat}"),
+        columns(&[
+            "thermostat",
+            "chi",
+            "zeta",
+            "zeta0",
+            "nu1",
+            "nu2",
+            "nu3",
+            "nu4",
+            "nu5",
+            "nu6",
+            "nu7",
+            "A",
+            "B",
+            "C",
+            "D",
+            "d0_first",
+            "dt_first",
+            "d_first",
+            "d0",
+            "dt",
+            "d",
+            "lambda",
+        ]),
+    );
+    for (m, case) in points(p)? {
+        let chi = chi_or_warn(&m, case);
+        let f = CollisionFrequencies::new(&m, chi);
+        let first = DiffusionCoefficients::first_sonine(&m, chi, &f);
+        let second = DiffusionCoefficients::second_sonine(&m, chi, &f, thermostat);
+        let mut row = key_cells(&m, case);
+        row.push(thermostat.name().into());
+        row.extend(
+            [
+                chi,
+                cooling::zeta_star(&m),
+                cooling::zeta0_star(&m, chi),
+                f.nu1,
+                f.nu2,
+                f.nu3,
+                f.nu4,
+                f.nu5,
+                f.nu6,
+                f.nu7,
+                f.a,
+                f.b,
+                f.c,
+                f.d,
+                first.d0,
+                first.dt,
+                first.d,
+                second.d0,
+                second.dt,
+                second.d,
+                second.lambda(),
+            ]
+            .map(Cell::from),
+        );
+        t.push(row);
+    }
+    Ok(t)
+}
+
+pub fn marginal_table(a: &MarginalArgs) -> Result<Table> {
+    let scan = MarginalScan::new(a.mu_min, a.mu_max, a.points)?;
+    let title = format!(
+        "marginal curve Lambda = 0: mass ratios mu_c in [{}, {}] (mu_c = lowest root)",
+        a.mu_min, a.mu_max
+    );
+    marginal_rows(
+        &title,
+        &a.alpha,
+        &a.alpha0,
+        &a.omega,
+        &a.common.case.cases(),
+        a.common.dim(),
+        &scan,
+    )
+}
+
+/// The roots of Λ(μ) = 0 for every (α, α0, ω, case): the rows of `theory marginal` and Fig. 4.
+pub fn marginal_rows(
+    title: &str,
+    alphas: &[f64],
+    alpha0s: &[f64],
+    omegas: &[f64],
+    cases: &[Case],
+    dim: Dim,
+    scan: &MarginalScan,
+) -> Result<Table> {
+    let mut t = Table::new(title, vec!["alpha", "alpha0", "omega", "dim", "case", "mu_c", "roots"]);
+    for &alpha in alphas {
+        for &alpha0 in alpha0s {
+            for &omega in omegas {
+                let base = Mechanics::new(alpha, alpha0, 1.0, omega, dim)?;
+                for &case in cases {
+                    let roots = marginal_mu(&base, case, scan)?;
+                    t.push(vec![
+                        alpha.into(),
+                        alpha0.into(),
+                        omega.into(),
+                        dim.get().into(),
+                        case.name().into(),
+                        roots.first().copied().into(),
+                        Cell::List(roots),
+                    ]);
+                }
+            }
+        }
+    }
+    Ok(t)
+}
+
+const PROFILE_UNITS: &str = "y in mean free paths lambda of the mean density (d = 3: 1/(sqrt(2) pi n sigma^2), d = 2: \
+1/(2 sqrt(2) n sigma)); T in units of T-; n in units of the mean density; n0/n in units of N0/N; xi^2 in units of \
+(T-/m)^(3/2)/lambda; u_x in units of sqrt(T-/m) with the walls at -/+ (U+ - U-)/2";
+
+/// One profile: the positions and every field along them.
+struct ProfileData {
+    m: Mechanics,
+    case: Case,
+    chi: f64,
+    lambda: f64,
+    pressure: f64,
+    wall_speed_difference: Option<f64>,
+    y: Vec<f64>,
+    temperature: Vec<f64>,
+    density: Vec<f64>,
+    impurity_fraction: Vec<f64>,
+    forcing: Vec<f64>,
+}
+
+fn profile_data(p: &ProfileArgs) -> Result<Vec<ProfileData>> {
+    let geometry = LtuProfile::new(p.t_ratio, p.h)?;
+    let y = values::linspace(-0.5 * p.h, 0.5 * p.h, p.points as usize);
+    let mut out = Vec::new();
+    for (m, case) in points(&p.point)? {
+        let chi = chi_or_warn(&m, case);
+        let lambda = lambda_at(&m, chi);
+        let forcing = match case {
+            Case::I => y.iter().map(|&y| geometry.noise_intensity(&m, y)).collect(),
+            Case::II => y.iter().map(|&y| geometry.flow_velocity(&m, y)).collect(),
+        };
+        out.push(ProfileData {
+            m,
+            case,
+            chi,
+            lambda,
+            pressure: geometry.pressure(),
+            wall_speed_difference: (case == Case::II).then(|| geometry.wall_speed_difference(&m)),
+            temperature: y.iter().map(|&y| geometry.temperature(y)).collect(),
+            density: y.iter().map(|&y| geometry.density(y)).collect(),
+            impurity_fraction: y.iter().map(|&y| geometry.impurity_fraction(lambda, y)).collect(),
+            forcing,
+            y: y.clone(),
+        });
+    }
+    Ok(out)
+}
+
+fn profile(out: &mut dyn Write, p: &ProfileArgs, command: &str) -> Result<()> {
+    let data = profile_data(p)?;
+    if p.point.common.format == Format::Json {
+        let objects: Vec<serde_json::Value> = data.iter().map(profile_json).collect();
+        serde_json::to_writer_pretty(&mut *out, &objects)?;
+        writeln!(out)?;
+        return Ok(());
+    }
+    let mut t = Table::new(
+        format!(
+            "uniform-heat-flux profiles, T+/T- = {}, h = {} mean free paths (noise_or_flow: xi^2 for Case I, u_x for Case II)",
+            p.t_ratio, p.h
+        ),
+        columns(&[
+            "chi", "lambda", "y", "temperature", "density", "impurity_fraction", "noise_or_flow",
+        ]),
+    );
+    for d in &data {
+        for i in 0..d.y.len() {
+            let mut row = key_cells(&d.m, d.case);
+            row.extend(
+                [
+                    d.chi,
+                    d.lambda,
+                    d.y[i],
+                    d.temperature[i],
+                    d.density[i],
+                    d.impurity_fraction[i],
+                    d.forcing[i],
+                ]
+                .map(Cell::from),
+            );
+            t.push(row);
+        }
+    }
+    t.write(out, p.point.common.format, command, PROFILE_UNITS)?;
+    Ok(())
+}
+
+fn profile_json(d: &ProfileData) -> serde_json::Value {
+    let forcing_key = match d.case {
+        Case::I => "noise_intensity",
+        Case::II => "flow_velocity",
+    };
+    let mut object = serde_json::json!({
+        "alpha": d.m.alpha, "alpha0": d.m.alpha0, "mu": d.m.mu, "omega": d.m.omega,
+        "dim": d.m.dim.get(), "case": d.case.name(),
+        "chi": Cell::from(d.chi).to_json(), "lambda": Cell::from(d.lambda).to_json(),
+        "pressure": d.pressure,
+        "wall_speed_difference": d.wall_speed_difference,
+        "units": PROFILE_UNITS,
+        "y": d.y, "temperature": d.temperature, "density": d.density,
+        "impurity_fraction": d.impurity_fraction,
+    });
+    object[forcing_key] = serde_json::json!(d.forcing);
+    object
+}
+
+fn run_figures(out: &mut dyn Write, f: &FiguresArgs, command: &str) -> Result<()> {
+    let tables = figures::tables()?;
+    if let Some(dir) = &f.out {
+        std::fs::create_dir_all(dir)?;
+        for (stem, table) in &tables {
+            let path = dir.join(format!("{stem}.csv"));
+            write_atomically(&path, |w| table.write(w, Format::Csv, command, UNITS))?;
+            eprintln!("wrote {} ({} rows)", path.display(), table.rows.len());
+        }
+    }
+    match f.format {
+        Format::Json => {
+            let object: serde_json::Map<String, serde_json::Value> = tables
+                .iter()
+                .map(|(stem, t)| (stem.to_string(), serde_json::Value::from(t.json_rows())))
+                .collect();
+            serde_json::to_writer_pretty(&mut *out, &object)?;
+            writeln!(out)?;
+        }
+        format => {
+            for (i, (_, table)) in tables.iter().enumerate() {
+                if i > 0 {
+                    writeln!(out)?;
+                }
+                table.write(out, format, command, UNITS)?;
+            }
+        }
+    }
+    Ok(())
+}

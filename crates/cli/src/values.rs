@@ -1,0 +1,120 @@
+//! Command-line parameter values: one number `0.9`, a list `0.5,1,2`, or an inclusive
+//! linear range `start:end:count`. Every value is checked against its physical range
+//! while parsing, so that a bad value is a usage error naming the parameter.
+
+use granseg_theory::mechanics_check::{check_positive, check_restitution};
+
+/// Parse a list of values and check each with `check`.
+fn parse_with(name: &str, text: &str, check: impl Fn(f64) -> Result<f64, String>) -> Result<Vec<f64>, String> {
+    let mut values = Vec::new();
+    for item in text.split(',') {
+        let item = item.trim();
+        if item.contains(':') {
+            values.extend(parse_range(name, item)?);
+        } else {
+            values.push(parse_number(name, item)?);
+        }
+    }
+    values.into_iter().map(check).collect()
+}
+
+fn parse_number(name: &str, text: &str) -> Result<f64, String> {
+    text.parse::<f64>().map_err(|_| {
+        format!("{name} = '{text}' is not a number (give a value, a list a,b,c or a range start:end:count)")
+    })
+}
+
+fn parse_range(name: &str, text: &str) -> Result<Vec<f64>, String> {
+    let parts: Vec<&str> = text.split(':').collect();
+    if parts.len() != 3 {
+        return Err(format!("{name} range '{text}' must be start:end:count"));
+    }
+    let start = parse_number(name, parts[0])?;
+    let end = parse_number(name, parts[1])?;
+    let count: i64 = parts[2]
+        .parse()
+        .map_err(|_| format!("{name} range '{text}': count '{}' is not a whole number", parts[2]))?;
+    if count < 1 {
+        return Err(format!(
+            "{name} range '{text}': count = {count} is outside the allowed range [1, inf)"
+        ));
+    }
+    Ok(linspace(start, end, count as usize))
+}
+
+/// `count` equally spaced values from `start` to `end` inclusive (just `start` if count = 1).
+pub fn linspace(start: f64, end: f64, count: usize) -> Vec<f64> {
+    if count == 1 {
+        return vec![start];
+    }
+    (0..count)
+        .map(|i| start + (end - start) * i as f64 / (count - 1) as f64)
+        .collect()
+}
+
+/// `count` log-spaced values from `start` to `end` inclusive.
+pub fn logspace(start: f64, end: f64, count: usize) -> Vec<f64> {
+    linspace(start.ln(), end.ln(), count)
+        .into_iter()
+        .map(f64::exp)
+        .collect()
+}
+
+/// The values one parameter takes on the command line.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Values(pub Vec<f64>);
+
+impl std::ops::Deref for Values {
+    type Target = [f64];
+    fn deref(&self) -> &[f64] {
+        &self.0
+    }
+}
+
+macro_rules! parser {
+    ($fn_name:ident, $name:literal, $check:ident) => {
+        #[doc = concat!("Values of `--", $name, "`.")]
+        pub fn $fn_name(text: &str) -> Result<Values, String> {
+            parse_with($name, text, |v| $check($name, v).map_err(|e| e.to_string())).map(Values)
+        }
+    };
+}
+
+parser!(alpha, "alpha", check_restitution);
+parser!(alpha0, "alpha0", check_restitution);
+parser!(mu, "mu", check_positive);
+parser!(omega, "omega", check_positive);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn forms() {
+        assert_eq!(*alpha("0.9").unwrap(), [0.9]);
+        assert_eq!(*mu("0.5,1,2").unwrap(), [0.5, 1.0, 2.0]);
+        assert_eq!(*alpha("0.5:1:3").unwrap(), [0.5, 0.75, 1.0]);
+        assert_eq!(*alpha("0.5:1:1").unwrap(), [0.5]);
+        assert_eq!(*mu("0.5,1:2:2").unwrap(), [0.5, 1.0, 2.0]);
+    }
+
+    #[test]
+    fn errors_name_parameter_value_and_range() {
+        assert_eq!(
+            alpha("1.5").unwrap_err(),
+            "alpha = 1.5 is outside the allowed range (0, 1]"
+        );
+        assert!(alpha("0.5:1:0")
+            .unwrap_err()
+            .contains("count = 0 is outside the allowed range [1, inf)"));
+        assert!(mu("abc").unwrap_err().starts_with("mu = 'abc' is not a number"));
+        assert!(omega("-1").unwrap_err().starts_with("omega = -1 is outside"));
+        assert!(mu("1:2").unwrap_err().contains("start:end:count"));
+    }
+
+    #[test]
+    fn logspace_ends() {
+        let v = logspace(0.1, 10.0, 3);
+        assert!((v[0] - 0.1).abs() < 1e-15 && (v[1] - 1.0).abs() < 1e-15 && (v[2] - 10.0).abs() < 1e-13);
+    }
+}

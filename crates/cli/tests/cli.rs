@@ -1,0 +1,223 @@
+//! The `granseg` binary as a user runs it: every theory subcommand in every format, and
+//! every kind of bad input (one-line message naming parameter, value and range; exit 2).
+
+use granseg_theory::{lambda, Case, Dim, Mechanics};
+use serde_json::Value;
+use std::process::{Command, Output};
+
+fn granseg(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_granseg"))
+        .args(args)
+        .env("RUST_BACKTRACE", "1")
+        .output()
+        .expect("run granseg")
+}
+
+fn stdout_ok(args: &[&str]) -> String {
+    let out = granseg(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+fn json(args: &[&str]) -> Vec<Value> {
+    let text = stdout_ok(args);
+    serde_json::from_str::<Value>(&text)
+        .unwrap()
+        .as_array()
+        .unwrap()
+        .clone()
+}
+
+const SUBCOMMANDS: [&str; 5] = ["chi", "lambda", "coefficients", "marginal", "profile"];
+
+#[test]
+fn every_subcommand_in_every_format() {
+    for sub in SUBCOMMANDS {
+        for format in ["table", "csv", "json"] {
+            let text = stdout_ok(&["theory", sub, "--format", format]);
+            match format {
+                "json" => assert!(serde_json::from_str::<Value>(&text).is_ok(), "{sub}"),
+                "csv" => {
+                    let mut lines = text.lines();
+                    assert!(lines.next().unwrap().starts_with("# "), "{sub}");
+                    assert!(text.contains("# units: "), "{sub}");
+                    let header = text.lines().find(|l| !l.starts_with('#')).unwrap();
+                    assert!(header.starts_with("alpha,alpha0,"), "{sub}: {header}");
+                }
+                _ => assert!(text.lines().nth(1).unwrap().contains("alpha"), "{sub}"),
+            }
+        }
+    }
+}
+
+#[test]
+fn lambda_json_is_the_product_with_the_documented_keys() {
+    let rows = json(&[
+        "theory", "lambda", "--alpha", "0.5:1:11", "--alpha0", "0.9", "--mu", "2", "--omega", "1", "--format", "json",
+    ]);
+    assert_eq!(rows.len(), 22, "11 alphas x 2 cases");
+    for key in ["alpha", "alpha0", "mu", "omega", "dim", "case", "chi", "lambda"] {
+        assert!(rows.iter().all(|r| r.get(key).is_some()), "missing {key}");
+    }
+    // The numbers are the library's, to the last digit.
+    for row in rows {
+        let m = Mechanics::new(row["alpha"].as_f64().unwrap(), 0.9, 2.0, 1.0, Dim::Three).unwrap();
+        let case: Case = row["case"].as_str().unwrap().parse().unwrap();
+        assert_eq!(row["lambda"].as_f64().unwrap(), lambda(&m, case).unwrap());
+    }
+}
+
+#[test]
+fn product_over_lists_cases_and_dimension() {
+    let rows = json(&[
+        "theory", "chi", "--alpha", "0.5,0.9", "--mu", "0.5,1,2", "--case", "II", "--dim", "2", "--format", "json",
+    ]);
+    assert_eq!(rows.len(), 6);
+    assert!(rows.iter().all(|r| r["case"] == "II" && r["dim"] == 2));
+    assert!(rows.iter().all(|r| r["a_star"].as_f64().unwrap() > 0.0));
+}
+
+#[test]
+fn marginal_json_keys_and_mimicry_root() {
+    let rows = json(&[
+        "theory", "marginal", "--alpha", "0.9", "--alpha0", "0.7", "--omega", "1", "--format", "json",
+    ]);
+    assert_eq!(rows.len(), 2);
+    for row in &rows {
+        for key in ["alpha", "alpha0", "omega", "dim", "case", "mu_c", "roots"] {
+            assert!(row.get(key).is_some(), "missing {key}");
+        }
+        let mu_c = row["mu_c"].as_f64().unwrap();
+        assert!((mu_c - 1.5 / 1.9).abs() < 1e-10, "{mu_c}");
+        assert_eq!(row["roots"][0].as_f64().unwrap(), mu_c);
+    }
+}
+
+#[test]
+fn marginal_without_root_reports_null() {
+    // An elastic impurity of the gas's size: Λ(μ) = 0 only at μ = 1, outside [2, 10].
+    let rows = json(&[
+        "theory", "marginal", "--alpha", "1", "--alpha0", "1", "--omega", "1", "--mu-min", "2", "--mu-max", "10",
+        "--case", "I", "--format", "json",
+    ]);
+    assert!(rows[0]["mu_c"].is_null());
+    assert_eq!(rows[0]["roots"].as_array().unwrap().len(), 0);
+}
+
+#[test]
+fn profile_json_has_arrays_and_wall_speed() {
+    let rows = json(&["theory", "profile", "--points", "7", "--format", "json"]);
+    assert_eq!(rows.len(), 2);
+    assert_eq!(rows[0]["temperature"].as_array().unwrap().len(), 7);
+    assert!(rows[0]["noise_intensity"].is_array() && rows[0]["wall_speed_difference"].is_null());
+    assert!(rows[1]["flow_velocity"].is_array() && rows[1]["wall_speed_difference"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn figures_print_and_write_csv() {
+    let text = stdout_ok(&["theory", "figures"]);
+    for fig in ["Fig. 1", "Fig. 2", "Fig. 3 (blue)", "Fig. 3 (red)", "Fig. 4"] {
+        assert!(text.contains(fig), "{fig}");
+    }
+    let dir = std::env::temp_dir().join(format!("granseg-figures-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    stdout_ok(&["theory", "figures", "--out", dir.to_str().unwrap(), "--format", "json"]);
+    for stem in [
+        "fig1_chi",
+        "fig2_lambda_alpha",
+        "fig3_lambda_mu",
+        "fig3_lambda_omega",
+        "fig4_marginal",
+    ] {
+        let csv = std::fs::read_to_string(dir.join(format!("{stem}.csv"))).unwrap();
+        assert!(csv.starts_with("# Fig."), "{stem}");
+        assert!(csv.lines().filter(|l| !l.starts_with('#')).count() > 10, "{stem}");
+    }
+    let leftovers = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().starts_with('.'))
+        .count();
+    assert_eq!(leftovers, 0, "temporary files left behind");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// (arguments, what the one-line message must contain)
+const BAD_INPUT: [(&[&str], &str); 12] = [
+    (
+        &["theory", "lambda", "--alpha", "1.5"],
+        "alpha = 1.5 is outside the allowed range (0, 1]",
+    ),
+    (
+        &["theory", "lambda", "--alpha0", "0"],
+        "alpha0 = 0 is outside the allowed range (0, 1]",
+    ),
+    (
+        &["theory", "chi", "--mu", "-2"],
+        "mu = -2 is outside the allowed range (0, inf)",
+    ),
+    (
+        &["theory", "chi", "--mu", "nan"],
+        "mu = NaN is outside the allowed range (0, inf)",
+    ),
+    (
+        &["theory", "coefficients", "--omega", "inf"],
+        "omega = inf is outside the allowed range (0, inf)",
+    ),
+    (&["theory", "lambda", "--mu", "abc"], "mu = 'abc' is not a number"),
+    (
+        &["theory", "lambda", "--dim", "4"],
+        "invalid value '4' for '--dim <DIM>': 4 is not in 2..=3",
+    ),
+    (
+        &["theory", "lambda", "--alpha", "0.5:1:0"],
+        "count = 0 is outside the allowed range [1, inf)",
+    ),
+    (
+        &["theory", "lambda", "--case", "III"],
+        "invalid value 'III' for '--case <CASE>' [possible values: I, II, both]",
+    ),
+    (
+        &["theory", "lambda", "--format", "xml"],
+        "invalid value 'xml' for '--format <FORMAT>' [possible values: table, csv, json]",
+    ),
+    (
+        &["theory", "marginal", "--mu-min", "5", "--mu-max", "1"],
+        "mu_max = 1 is outside the allowed range",
+    ),
+    (
+        &["theory", "profile", "--t-ratio", "1"],
+        "t_ratio = 1 is outside the allowed range",
+    ),
+];
+
+#[test]
+fn bad_input_is_one_line_exit_two_no_backtrace() {
+    for (args, expected) in BAD_INPUT {
+        let out = granseg(args);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains(expected), "{args:?}: got {stderr:?}");
+        assert_eq!(
+            stderr.trim_end().lines().count(),
+            1,
+            "{args:?}: not one line: {stderr:?}"
+        );
+        assert!(
+            !stderr.contains("backtrace") && !stderr.contains("panicked"),
+            "{args:?}"
+        );
+        assert!(out.stdout.is_empty(), "{args:?}: printed output before failing");
+    }
+}
+
+#[test]
+fn help_teaches() {
+    let text = stdout_ok(&["--help"]);
+    assert!(text.contains("Lambda < 0") && text.contains("Examples:"));
+    let text = stdout_ok(&["theory", "lambda", "--help"]);
+    assert!(text.contains("start:end:count"));
+}

@@ -1,0 +1,72 @@
+//! Property tests over the allowed parameter box: χ positive and finite, Λ finite, and the
+//! roots returned really are roots.
+
+use granseg_theory::cooling::{zeta0_star, zeta_star};
+use granseg_theory::shear::{chi_ii_residual, GasShear};
+use granseg_theory::{chi, lambda, marginal_mu, Case, Dim, MarginalScan, Mechanics};
+use proptest::prelude::*;
+
+fn dim() -> impl Strategy<Value = Dim> {
+    prop_oneof![Just(Dim::Two), Just(Dim::Three)]
+}
+
+/// The box: α, α0 ∈ [0.05, 1], μ ∈ [0.05, 20] (log-uniform), ω ∈ [0.2, 5] (log-uniform).
+fn mechanics() -> impl Strategy<Value = Mechanics> {
+    (
+        0.05f64..=1.0,
+        0.05f64..=1.0,
+        (0.05f64).ln()..(20.0f64).ln(),
+        (0.2f64).ln()..(5.0f64).ln(),
+        dim(),
+    )
+        .prop_map(|(a, a0, lmu, lom, d)| Mechanics::new(a, a0, lmu.exp(), lom.exp(), d).unwrap())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    #[test]
+    fn chi_is_positive_and_finite_and_a_root(m in mechanics()) {
+        let chi_i = chi(&m, Case::I).unwrap();
+        prop_assert!(chi_i > 0.0 && chi_i.is_finite());
+        let balance = chi_i * zeta0_star(&m, chi_i) - m.mu * zeta_star(&m);
+        prop_assert!(balance.abs() <= 1e-12 * (m.mu * zeta_star(&m)).max(1e-300) + 1e-15, "{}", balance);
+
+        let chi_ii = chi(&m, Case::II).unwrap();
+        prop_assert!(chi_ii > 0.0 && chi_ii.is_finite());
+        let gas = GasShear::new(&m);
+        // The residual is smooth in χ: a root to ~ulp precision makes it vanish to
+        // ~|dF/dχ| χ ε; compare with the neighbours χ(1 ± 1e-9).
+        let r = chi_ii_residual(&m, &gas, chi_ii).abs();
+        let lo = chi_ii_residual(&m, &gas, chi_ii * (1.0 - 1e-9)).abs();
+        let hi = chi_ii_residual(&m, &gas, chi_ii * (1.0 + 1e-9)).abs();
+        prop_assert!(r <= lo.max(hi), "residual {} not below neighbours {} {}", r, lo, hi);
+    }
+
+    #[test]
+    fn lambda_is_finite(m in mechanics()) {
+        for case in Case::ALL {
+            let l = lambda(&m, case).unwrap();
+            prop_assert!(l.is_finite(), "{:?} case {}: {}", m, case, l);
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+
+    #[test]
+    fn marginal_roots_are_roots(alpha in 0.5f64..=1.0, alpha0 in 0.5f64..=1.0, omega in 0.5f64..2.0, d in dim()) {
+        let base = Mechanics::new(alpha, alpha0, 1.0, omega, d).unwrap();
+        let scan = MarginalScan::new(0.05, 20.0, 120).unwrap();
+        for case in Case::ALL {
+            for mu in marginal_mu(&base, case, &scan).unwrap() {
+                // Λ at a root must be below the Λ a relative step of 1e-8 away (it changes sign there).
+                let at = |x: f64| lambda(&base.with_mu(x).unwrap(), case).unwrap();
+                let (l, lo, hi) = (at(mu).abs(), at(mu * (1.0 - 1e-8)), at(mu * (1.0 + 1e-8)));
+                prop_assert!(l <= lo.abs().max(hi.abs()), "Λ({}) = {} vs {} {}", mu, l, lo, hi);
+                prop_assert!(lo * hi <= 0.0 || l < 1e-13, "no sign change around {}", mu);
+            }
+        }
+    }
+}
