@@ -14,6 +14,23 @@ pub enum BenchCommand {
     /// Kinetic theory on one core: Lambda evaluations, chi solves, the `figures` tables and a
     /// 100 x 100 (omega, mu) map of Lambda.
     Theory(BenchArgs),
+    /// DSMC on one core, reference workload: elastic Fourier flow, d = 3, h = 15 mean free
+    /// paths, T+/T- = 5, 150 cells, time step 1/20 of the mean free time, no impurities, no
+    /// sampling while timed. Reports particle steps and collisions per second.
+    Dsmc(DsmcBenchArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct DsmcBenchArgs {
+    /// Gas particles; a list (10000,100000,1000000) measures the growth of the cost with N.
+    #[arg(long, default_value = "100000", value_delimiter = ',')]
+    pub particles: Vec<u64>,
+    /// Minimum timed seconds per size.
+    #[arg(long, default_value_t = 2.0)]
+    pub seconds: f64,
+    /// Output format (table or json).
+    #[arg(long, value_enum, default_value = "table")]
+    pub format: Format,
 }
 
 #[derive(Debug, Args)]
@@ -26,6 +43,7 @@ pub struct BenchArgs {
 pub fn run(cmd: &BenchCommand) -> Result<()> {
     match cmd {
         BenchCommand::Theory(args) => theory(args.format),
+        BenchCommand::Dsmc(args) => dsmc(args),
     }
 }
 
@@ -138,5 +156,95 @@ fn theory(format: Format) -> Result<()> {
             "see the unit column",
         )?;
     }
+    Ok(())
+}
+
+/// The SPARTA figures on this workload and machine kind (issue 3), per CPU second.
+const SPARTA_PARTICLE_STEPS: f64 = 2.96e7;
+const SPARTA_COLLISIONS: f64 = 7.2e5;
+
+fn reference_workload(particles: u64) -> Result<granseg_core::Parameters> {
+    let text = format!(
+        "engine = \"dsmc\"\ncase = \"none\"\n[gas]\nalpha = 1.0\n[impurity]\nalpha0 = 1.0\nmu = 1.0\nomega = 1.0\n\
+         [geometry]\nh = 15.0\nt_ratio = 5.0\n[run]\nparticles = {particles}\nwarmup = 0\nsample = 1\nreplicas = 1\n\
+         [dsmc]\ncells = 150\ntime_step = 0.05\nimpurities = 1\n"
+    );
+    let config = granseg_core::Config::from_toml(&text).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let mut params =
+        granseg_core::Parameters::new(&config).map_err(|e| crate::UsageError(format!("--particles: {e}")))?;
+    params.dsmc.impurities = 0;
+    Ok(params)
+}
+
+fn dsmc(args: &DsmcBenchArgs) -> Result<()> {
+    let mut rows = Vec::new();
+    for &n in &args.particles {
+        let params = reference_workload(n)?;
+        let mut engine = granseg_dsmc::Dsmc::new(&params, 0);
+        for _ in 0..50 {
+            engine.step(None);
+        }
+        let (c0, s0) = (engine.collisions(), engine.steps());
+        let start = Instant::now();
+        while start.elapsed().as_secs_f64() < args.seconds || engine.steps() - s0 < 20 {
+            engine.step(None);
+        }
+        let seconds = start.elapsed().as_secs_f64();
+        let steps = (engine.steps() - s0) as f64;
+        let collisions = (engine.collisions() - c0) as f64;
+        rows.push((
+            n,
+            steps * n as f64 / seconds,
+            collisions / seconds,
+            collisions / (steps * n as f64),
+        ));
+    }
+    if args.format == Format::Json {
+        let results: Vec<serde_json::Value> = rows
+            .iter()
+            .map(|&(n, ps, cs, per)| {
+                serde_json::json!({
+                    "particles": n, "particle_steps_per_second": ps, "collisions_per_second": cs,
+                    "collisions_per_particle_per_step": per,
+                    "speedup_particle_steps_vs_sparta": ps / SPARTA_PARTICLE_STEPS,
+                    "speedup_collisions_vs_sparta": cs / SPARTA_COLLISIONS,
+                })
+            })
+            .collect();
+        let out = if results.len() == 1 {
+            results[0].clone()
+        } else {
+            serde_json::Value::from(results)
+        };
+        println!("{}", serde_json::to_string_pretty(&out)?);
+        return Ok(());
+    }
+    let mut t = Table::new(
+        "granseg DSMC benchmark, reference workload (elastic Fourier flow, d = 3, 150 cells, dt = mft/20), one core",
+        vec![
+            "particles",
+            "particle_steps_per_second",
+            "collisions_per_second",
+            "collisions_per_particle_per_step",
+            "vs_sparta_steps",
+            "vs_sparta_collisions",
+        ],
+    );
+    for (n, ps, cs, per) in rows {
+        t.push(vec![
+            Cell::Int(n as i64),
+            ps.into(),
+            cs.into(),
+            per.into(),
+            (ps / SPARTA_PARTICLE_STEPS).into(),
+            (cs / SPARTA_COLLISIONS).into(),
+        ]);
+    }
+    t.write(
+        &mut std::io::stdout().lock(),
+        Format::Table,
+        "granseg bench dsmc",
+        "per second of one core",
+    )?;
     Ok(())
 }

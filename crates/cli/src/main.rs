@@ -4,6 +4,7 @@
 mod bench;
 mod figures;
 mod output;
+mod run_cmd;
 mod table;
 mod theory_cmd;
 mod values;
@@ -28,7 +29,9 @@ Examples:
   granseg theory figures                       the theory tables of the paper's Figs. 1-4
   granseg theory lambda --alpha 0.5:1:11 --alpha0 0.9 --mu 2 --omega 1 --format json
   granseg theory marginal --alpha 0.9 --alpha0 0.7 --omega 0.5,1,2
-  granseg theory profile --case I --t-ratio 5 --h 15";
+  granseg theory profile --case I --t-ratio 5 --h 15
+  granseg run examples/case_I.toml --out out/case_I   a DSMC run: profiles and summary
+  granseg bench dsmc                                  DSMC throughput on the reference workload";
 
 #[derive(Debug, Parser)]
 #[command(name = "granseg", version, about = "Granular impurity segregation: kinetic theory and simulation", long_about = LONG_ABOUT)]
@@ -42,10 +45,24 @@ enum Command {
     /// Kinetic theory: chi, Lambda, diffusion coefficients, marginal curve, profiles, figures.
     #[command(subcommand)]
     Theory(theory_cmd::TheoryCommand),
+    /// Run one simulation from a TOML input: profiles.csv and summary.json in --out.
+    Run(run_cmd::RunArgs),
     /// Throughput benchmarks.
     #[command(subcommand)]
     Bench(bench::BenchCommand),
 }
+
+/// Bad input from the user: reported on one line with exit code 2.
+#[derive(Debug)]
+pub struct UsageError(pub String);
+
+impl std::fmt::Display for UsageError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for UsageError {}
 
 /// The command line as typed, for the CSV headers.
 fn command_line() -> String {
@@ -61,11 +78,15 @@ fn main() -> ExitCode {
     };
     let result = match &cli.command {
         Command::Theory(cmd) => theory_cmd::run(cmd, &command_line()),
+        Command::Run(args) => run_cmd::run(args),
         Command::Bench(cmd) => bench::run(cmd),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
-        Err(e) if e.downcast_ref::<granseg_theory::TheoryError>().is_some() => {
+        Err(e)
+            if e.downcast_ref::<granseg_theory::TheoryError>().is_some()
+                || e.downcast_ref::<UsageError>().is_some() =>
+        {
             eprintln!("error: {e:#}");
             ExitCode::from(2)
         }

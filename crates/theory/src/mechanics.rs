@@ -6,6 +6,7 @@ use std::str::FromStr;
 
 /// Spatial dimension: hard disks (2) or hard spheres (3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Dim {
     Two,
     Three,
@@ -70,6 +71,7 @@ impl fmt::Display for Dim {
 
 /// The steady uniform-heat-flux state of VGK14 sec. III.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Case {
     /// Case I: no shear, white-noise forcing with the same acceleration variance ξ² for both
     /// species; χ from eq. (3.3).
@@ -112,6 +114,7 @@ impl FromStr for Case {
 /// Ξ = {α, α0, μ, ω} and d (VGK14 sec. III.B). Construct with [`Mechanics::new`], which
 /// checks every range, so that the theory functions never see an unphysical value.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Mechanics {
     /// Coefficient of normal restitution of gas–gas collisions, 0 < α ≤ 1.
     pub alpha: f64,

@@ -1,0 +1,184 @@
+//! `granseg run input.toml --out DIR`: one simulation, its profiles and its summary.
+
+use crate::UsageError;
+use anyhow::{Context as _, Result};
+use clap::Args;
+use granseg_core::{output, Config, Parameters};
+use granseg_sim::Observer;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Instant;
+
+pub const RUN_HELP: &str = "\
+The input is a TOML file; unknown keys are errors. Required keys and their meaning:
+
+  engine = \"dsmc\"          the solver (the event-driven MD engine is not built yet)
+  dim = 3                  2 (disks) or 3 (spheres); default 3
+  case = \"I\"               \"I\" white noise, \"II\" boundary shear, \"none\" walls only
+  seed = 1                 random seed; default 1. Same input and seed, same numbers
+  [gas]       alpha        gas-gas restitution, (0, 1]
+  [impurity]  alpha0       impurity-gas restitution, (0, 1]
+              mu, omega    mass and diameter ratios m0/m, sigma0/sigma
+  [geometry]  h            wall separation in mean free paths of the mean density, [1, 1e4]
+              t_ratio      T+/T- (top over bottom wall temperature)
+              u_plus, u_minus   Case II wall speeds; default: found by the bulk energy balance
+  [run]       particles    simulated gas particles per replica
+              warmup       collisions per gas particle before sampling
+              sample       collisions per gas particle while sampling
+              replicas     independent replicas run in parallel and merged; default 2
+
+Optional tables (defaults in brackets):
+  [dsmc]    impurities [particles/2]  cells [10 per mean free path]
+            time_step [0.05 mean free times at the mean density and T-]
+            forcing_memory [100 steps: running average behind the Case I noise]
+  [output]  bins [4 per mean free path]  bulk_exclusion [2 local mean free paths at each wall]
+            blocks [10: sampling blocks per replica, for the error bars]
+
+Writes DIR/profiles.csv (one row per bin, # header lines with the input, seed, version and
+units) and DIR/summary.json (chi, lambda with errors, the theory's values, uniformity checks,
+throughput). Reduced units: sigma = m = 1, temperatures in units of T-, lengths in mean free
+paths. Examples: the examples/ folder holds one input per case.";
+
+#[derive(Debug, Args)]
+#[command(after_long_help = RUN_HELP)]
+pub struct RunArgs {
+    /// Input file (TOML); see --help for every key.
+    pub input: PathBuf,
+    /// Output folder, created if missing: profiles.csv and summary.json.
+    #[arg(long, default_value = "granseg-out")]
+    pub out: PathBuf,
+    /// Worker threads (default: all cores); the results do not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// No progress bar and no log lines.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Read and validate an input file; every failure is a usage error (exit code 2).
+pub fn load(path: &Path) -> Result<Parameters> {
+    let name = path.display();
+    let text = std::fs::read_to_string(path).map_err(|e| UsageError(format!("{name}: {e}")))?;
+    let config = Config::from_toml(&text).map_err(|e| UsageError(format!("{name}: {e}")))?;
+    Parameters::new(&config).map_err(|e| UsageError(format!("{name}: {e}")).into())
+}
+
+/// Progress on a terminal, log lines every 10% otherwise.
+struct Reporter {
+    bar: Option<ProgressBar>,
+    quiet: bool,
+    start: Instant,
+    decile: AtomicU64,
+}
+
+impl Reporter {
+    fn new(quiet: bool) -> Self {
+        let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
+            let bar = ProgressBar::new(1);
+            bar.set_style(
+                ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {percent:>3}% collisions, eta {eta}")
+                    .expect("valid template")
+                    .progress_chars("=> "),
+            );
+            bar
+        });
+        Reporter {
+            bar,
+            quiet,
+            start: Instant::now(),
+            decile: AtomicU64::new(0),
+        }
+    }
+}
+
+impl Observer for Reporter {
+    fn progress(&self, done: u64, total: u64, _phase: &str) {
+        if let Some(bar) = &self.bar {
+            bar.set_length(total.max(1));
+            bar.set_position(done.min(total));
+        } else if !self.quiet && total > 0 {
+            let decile = 10 * done.min(total) / total;
+            if decile > self.decile.load(Ordering::Relaxed) {
+                self.decile.store(decile, Ordering::Relaxed);
+                let seconds = self.start.elapsed().as_secs_f64();
+                eprintln!(
+                    "[granseg] {:>3}%  {done} collisions  {:.3e} collisions/s  {seconds:.1} s",
+                    10 * decile,
+                    done as f64 / seconds
+                );
+            }
+        }
+    }
+
+    fn message(&self, line: &str) {
+        match &self.bar {
+            Some(bar) => bar.println(line),
+            None if !self.quiet => eprintln!("[granseg] {line}"),
+            None => {}
+        }
+    }
+}
+
+pub fn run(args: &RunArgs) -> Result<()> {
+    let params = load(&args.input)?;
+    if let Some(t) = args.threads {
+        if t == 0 {
+            return Err(UsageError("--threads = 0 is outside the allowed range [1, inf)".into()).into());
+        }
+        rayon::ThreadPoolBuilder::new().num_threads(t).build_global().ok();
+    }
+    std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
+    let reporter = Reporter::new(args.quiet);
+    if !args.quiet {
+        for line in params.config.to_toml().lines() {
+            reporter.message(&format!("input: {line}"));
+        }
+    }
+    let outcome = granseg_sim::run(&params, &reporter)?;
+    if let Some(bar) = &reporter.bar {
+        bar.finish_and_clear();
+    }
+    output::write_profiles(&args.out.join("profiles.csv"), &params, &outcome.analysis)?;
+    output::write_summary(&args.out.join("summary.json"), &outcome.summary)?;
+    print_summary(&outcome.summary, &args.out);
+    Ok(())
+}
+
+fn print_summary(s: &serde_json::Value, out: &Path) {
+    let num = |k: &str| s[k].as_f64().unwrap_or(f64::NAN);
+    let theory = |k: &str| s["theory"][k].as_f64().map_or("-".to_string(), |v| format!("{v:.5}"));
+    println!(
+        "case {}  d = {}  seed {}",
+        s["case"].as_str().unwrap_or("?"),
+        s["dim"],
+        s["seed"]
+    );
+    println!(
+        "chi     = {:.5} +- {:.5}   theory {}",
+        num("chi"),
+        num("chi_err"),
+        theory("chi")
+    );
+    println!(
+        "Lambda  = {:.5} +- {:.5}   theory {}   (|bulk - whole| = {:.5})",
+        num("lambda"),
+        num("lambda_err"),
+        theory("lambda"),
+        num("lambda_bulk_minus_whole")
+    );
+    println!(
+        "spread  q_y {:.3e}  P_yy {:.3e}",
+        num("heat_flux_spread"),
+        num("pyy_spread")
+    );
+    println!("walls   U+ = {:.5}  U- = {:.5}", num("u_plus"), num("u_minus"));
+    println!(
+        "loop    {:.2} s, {:.3e} particle steps/s, {:.3e} collisions/s",
+        num("wall_seconds"),
+        num("particle_steps_per_second"),
+        num("collisions_per_second")
+    );
+    println!("wrote   {}/profiles.csv, {}/summary.json", out.display(), out.display());
+}

@@ -1,0 +1,174 @@
+//! `granseg run` and `granseg bench dsmc` as a user runs them.
+
+use serde_json::Value;
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn granseg(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_granseg"))
+        .args(args)
+        .env("RUST_BACKTRACE", "1")
+        .output()
+        .expect("run granseg")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("granseg-run-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+const TINY: &str = r#"engine = "dsmc"
+case = "I"
+seed = 3
+[gas]
+alpha = 0.9
+[impurity]
+alpha0 = 0.9
+mu = 2.0
+omega = 1.0
+[geometry]
+h = 10.0
+t_ratio = 3.0
+[run]
+particles = 2000
+warmup = 5
+sample = 10
+replicas = 2
+"#;
+
+#[test]
+fn a_tiny_run_writes_profiles_and_summary() {
+    let dir = scratch("tiny");
+    let input = dir.join("in.toml");
+    std::fs::write(&input, TINY).unwrap();
+    let out = dir.join("out");
+    let o = granseg(&["run", input.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8(o.stdout).unwrap();
+    assert!(stdout.contains("chi") && stdout.contains("Lambda"));
+    let log = String::from_utf8(o.stderr).unwrap();
+    assert!(log.contains("[granseg]"), "log lines when stderr is not a terminal");
+
+    let csv = std::fs::read_to_string(out.join("profiles.csv")).unwrap();
+    assert!(csv.starts_with("# granseg "));
+    assert!(csv.contains("# seed = 3") && csv.contains("# reduced units") && csv.contains("#   alpha = 0.9"));
+    let header = csv.lines().find(|l| !l.starts_with('#')).unwrap();
+    assert!(header.starts_with("y,n,u_x,T,"));
+    assert_eq!(
+        csv.lines().filter(|l| !l.starts_with('#')).count(),
+        1 + 40,
+        "header + 40 bins (4 per mean free path)"
+    );
+
+    let summary: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for key in [
+        "chi",
+        "chi_err",
+        "lambda",
+        "lambda_err",
+        "theory",
+        "heat_flux_spread",
+        "pyy_spread",
+        "u_plus",
+        "u_minus",
+        "collisions",
+        "wall_seconds",
+        "particle_steps_per_second",
+        "collisions_per_second",
+        "units",
+        "seed",
+    ] {
+        assert!(summary.get(key).is_some(), "summary lacks {key}");
+    }
+    assert!(summary["theory"]["chi"].as_f64().unwrap() > 1.0);
+    assert!(summary["collisions"].as_u64().unwrap() > 0);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// (edit of the tiny input, what the one-line message must contain)
+const BAD: [(&str, &str, &str); 9] = [
+    ("h = 10.0", "hh = 10.0", "unknown field `hh`"),
+    ("alpha = 0.9\n[impurity]", "[impurity]", "missing field `alpha`"),
+    (
+        "alpha = 0.9\n[impurity]",
+        "alpha = 1.5\n[impurity]",
+        "gas.alpha = 1.5 is outside the allowed range: (0, 1]",
+    ),
+    ("mu = 2.0", "mu = -2.0", "impurity.mu = -2 is outside the allowed range"),
+    (
+        "particles = 2000",
+        "particles = 10",
+        "run.particles = 10 is outside the allowed range: [100, 100000000]",
+    ),
+    (
+        "case = \"I\"",
+        "case = \"III\"",
+        "case = \"III\" is outside the allowed range: \"I\", \"II\" or \"none\"",
+    ),
+    ("engine = \"dsmc\"", "engine = \"md\"", "engine = \"md\""),
+    (
+        "t_ratio = 3.0",
+        "t_ratio = 3.0\nu_plus = 1.0\nu_minus = -1.0",
+        "geometry.u_plus = 1 is outside the allowed range: only in case = \"II\"",
+    ),
+    ("sample = 10", "sample = \"ten\"", "invalid type"),
+];
+
+#[test]
+fn bad_input_is_one_line_exit_two_and_writes_nothing() {
+    let dir = scratch("bad");
+    for (from, to, expected) in BAD {
+        assert!(TINY.contains(from), "{from}");
+        let input = dir.join("in.toml");
+        std::fs::write(&input, TINY.replacen(from, to, 1)).unwrap();
+        let out = dir.join("out");
+        let o = granseg(&["run", input.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{to}: {stderr}");
+        assert!(stderr.contains(expected), "{to}: {stderr}");
+        assert!(stderr.starts_with("error: ") && stderr.contains("in.toml"), "{stderr}");
+        assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+        assert!(!stderr.contains("panicked") && !stderr.contains("backtrace"));
+        assert!(!out.exists(), "{to}: output folder created for a bad input");
+    }
+    let o = granseg(&["run", dir.join("missing.toml").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("missing.toml"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn bench_dsmc_reports_throughput() {
+    let o = granseg(&[
+        "bench",
+        "dsmc",
+        "--particles",
+        "2000",
+        "--seconds",
+        "0.05",
+        "--format",
+        "json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["particle_steps_per_second"].as_f64().unwrap() > 0.0);
+    assert!(v["collisions_per_second"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn examples_are_valid_inputs() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+    let mut count = 0;
+    for entry in std::fs::read_dir(root).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            let text = std::fs::read_to_string(&path).unwrap();
+            let config = granseg_core::Config::from_toml(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            granseg_core::Parameters::new(&config).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            count += 1;
+        }
+    }
+    assert!(count >= 3);
+}

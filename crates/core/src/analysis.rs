@@ -1,0 +1,488 @@
+//! From sums to physics: profiles, the bulk region, χ and Λ with error bars, and the
+//! uniformity checks of the uniform-heat-flux state (q_y and P_yy constant, P_xy constant in
+//! Case II).
+//!
+//! Definitions (reduced units of [`crate::UNITS`]):
+//! - bulk: bins whose centres are more than `bulk_exclusion` *local* mean free paths from
+//!   each wall (λ_local = λ̄ n̄/n at the wall bin; FORMULAS.md sec. 8: the hot-side Knudsen
+//!   layer is thicker);
+//! - χ = Σ n0 T0 / Σ n0 T over the bulk bins;
+//! - Λ from the least-squares slope of ln(n0/n) against ln T over the bulk bins (VGK14 eq.
+//!   Lambda: ln(n0/n) = c − Λ ln T);
+//! - statistical errors: the standard error of χ and Λ over the blocks of all replicas;
+//!   the paper's error bar |Λ_bulk − Λ_whole| is reported beside it;
+//! - spreads: standard deviation over the bulk bins divided by the magnitude of the mean.
+
+use crate::sampler::Block;
+use granseg_theory::Dim;
+use std::fmt;
+
+/// One bin of the time-averaged profiles.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct BinProfile {
+    pub y: f64,
+    pub n: f64,
+    pub u_x: f64,
+    pub temperature: f64,
+    pub p_xx: f64,
+    pub p_yy: f64,
+    pub p_zz: f64,
+    pub p_xy: f64,
+    /// Heat flux from the sampled moments (mid-flight velocities).
+    pub q_y_sampled: f64,
+    /// Heat flux from the exact plane crossings, averaged over the bin's two planes.
+    pub q_y: f64,
+    /// P_yy from the y-momentum crossing flux.
+    pub p_yy_flux: f64,
+    /// P_xy from the x-momentum crossing flux.
+    pub p_xy_flux: f64,
+    /// Local cooling rate ζ (energy lost per unit volume and time over (d/2) n T).
+    pub cooling_rate: f64,
+    /// Local forcing rate (energy injected per unit volume and time over (d/2) n T).
+    pub forcing_rate: f64,
+    /// ζ/ν with ν = n σ^{d−1} √(2T/m): compare with the theory's ζ*.
+    pub zeta_star: f64,
+    pub n0: f64,
+    pub u0_x: f64,
+    pub t0: f64,
+    pub chi: f64,
+}
+
+/// What the analysis found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Analysis {
+    pub profiles: Vec<BinProfile>,
+    pub bulk: Bulk,
+    pub chi: f64,
+    pub chi_err: f64,
+    pub lambda: f64,
+    pub lambda_err: f64,
+    pub lambda_whole: f64,
+    pub heat_flux: Spread,
+    pub p_yy: Spread,
+    pub p_xy: Spread,
+    /// Reduced shear rate a* = (∂u_x/∂y)/ν from the bulk fit of u_x against ∫ν dy.
+    pub a_star: f64,
+    /// Bulk mean of the local ζ*.
+    pub zeta_star: f64,
+    /// Slope of T^{3/2} against y in the bulk and its rms relative residual.
+    pub t32_slope: f64,
+    pub t32_residual: f64,
+    /// χ and Λ for other bulk exclusions: (exclusion, χ, Λ).
+    pub sensitivity: Vec<(f64, f64, f64)>,
+    /// Λ from fits over windows of the bulk: (window centre, Λ).
+    pub local_lambda: Vec<(f64, f64)>,
+    /// Blocks that entered the error estimate.
+    pub blocks_used: usize,
+}
+
+/// The bulk region.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bulk {
+    pub exclusion: f64,
+    pub y_min: f64,
+    pub y_max: f64,
+    pub first: usize,
+    pub last: usize,
+}
+
+/// Mean and relative spread of a profile over the bulk.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Spread {
+    pub mean: f64,
+    pub spread: f64,
+}
+
+/// Why a profile could not be analysed.
+#[derive(Debug, Clone, PartialEq)]
+pub enum AnalysisError {
+    /// The bulk region holds too few bins.
+    ThinBulk { exclusion: f64, bins: usize },
+    /// A bulk bin saw no particle.
+    EmptyBin { y: f64 },
+}
+
+impl fmt::Display for AnalysisError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            AnalysisError::ThinBulk { exclusion, bins } => write!(
+                f,
+                "the bulk region (excluding {exclusion} local mean free paths at each wall) holds {bins} bins; \
+                 at least 4 are needed: lower output.bulk_exclusion or raise geometry.h or output.bins"
+            ),
+            AnalysisError::EmptyBin { y } => write!(
+                f,
+                "the bin at y = {y} saw no gas or impurity particle: sample longer or use more particles"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for AnalysisError {}
+
+/// Per-run constants the analysis needs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Context {
+    pub dim: Dim,
+    /// Impurity mass ratio μ (for T0).
+    pub mu: f64,
+    pub bulk_exclusion: f64,
+}
+
+/// The profiles of one block (or of the merged blocks).
+pub fn profiles(block: &Block, ctx: &Context) -> Vec<BinProfile> {
+    let g = block.geometry;
+    let d = ctx.dim.d();
+    let width = g.width();
+    let rate_norm = 1.0 / (width * block.time.max(f64::MIN_POSITIVE));
+    let plane_flux = |k: usize, q: usize| block.planes[k][q] / block.time.max(f64::MIN_POSITIVE);
+    (0..g.bins)
+        .map(|b| {
+            let m = &block.gas[b];
+            let c = m[0].max(f64::MIN_POSITIVE);
+            let n = m[0] / block.gas_particle_snapshots * g.h / width;
+            let u = [m[1] / c, m[2] / c, m[3] / c];
+            let mean_sq = [m[4] / c, m[5] / c, m[6] / c];
+            let v2 = mean_sq[0] + mean_sq[1] + mean_sq[2];
+            let u2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+            let temperature = (v2 - u2) / d;
+            let vxvy = m[7] / c;
+            let v2vy = m[8] / c;
+            // ⟨V²V_y⟩ = ⟨v²v_y⟩ − 2Σ_i u_i⟨v_i v_y⟩ − u_y⟨v²⟩ + 2u_y u², with u_z = 0 (no flow
+            // along z in either case, so ⟨v_z v_y⟩ is not accumulated).
+            let uv_vy = u[0] * vxvy + u[1] * mean_sq[1];
+            let q_y_sampled = 0.5 * n * (v2vy - 2.0 * uv_vy - u[1] * v2 + 2.0 * u[1] * u2);
+            let p_xy_flux = 0.5 * (plane_flux(b, 1) + plane_flux(b + 1, 1));
+            let p_yy_flux = 0.5 * (plane_flux(b, 2) + plane_flux(b + 1, 2));
+            let energy_flux = 0.5 * (plane_flux(b, 3) + plane_flux(b + 1, 3));
+            let thermal = 0.5 * d * n * temperature;
+            let cooling_rate = block.cooling[b] * rate_norm / thermal;
+            let nu = n * ctx.dim.mean_free_path_factor() * (2.0 * temperature).sqrt();
+            let im = &block.impurity[b];
+            let c0 = im[0].max(f64::MIN_POSITIVE);
+            let u0 = [im[1] / c0, im[2] / c0, im[3] / c0];
+            let t0 = ctx.mu * (im[4] / c0 - (u0[0] * u0[0] + u0[1] * u0[1] + u0[2] * u0[2])) / d;
+            BinProfile {
+                y: g.centre(b),
+                n,
+                u_x: u[0],
+                temperature,
+                p_xx: n * (mean_sq[0] - u[0] * u[0]),
+                p_yy: n * (mean_sq[1] - u[1] * u[1]),
+                p_zz: n * (mean_sq[2] - u[2] * u[2]),
+                p_xy: n * (vxvy - u[0] * u[1]),
+                q_y_sampled,
+                q_y: energy_flux - u[0] * p_xy_flux,
+                p_yy_flux,
+                p_xy_flux,
+                cooling_rate,
+                forcing_rate: block.forcing[b] * rate_norm / thermal,
+                zeta_star: cooling_rate / nu,
+                n0: im[0] / block.impurity_particle_snapshots * g.h / width,
+                u0_x: u0[0],
+                t0,
+                chi: t0 / temperature,
+            }
+        })
+        .collect()
+}
+
+/// Least-squares line through (x, y): (slope, intercept).
+pub fn fit_line(x: &[f64], y: &[f64]) -> (f64, f64) {
+    let n = x.len() as f64;
+    let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+    let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let sxx: f64 = x.iter().map(|a| (a - mx) * (a - mx)).sum();
+    let slope = sxy / sxx;
+    (slope, my - slope * mx)
+}
+
+fn mean_and_error(values: &[f64]) -> (f64, f64) {
+    let n = values.len() as f64;
+    let mean = values.iter().sum::<f64>() / n;
+    let var = values.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / (n - 1.0);
+    (mean, (var / n).sqrt())
+}
+
+fn spread(values: &[f64]) -> Spread {
+    let n = values.len() as f64;
+    let mean = values.iter().sum::<f64>() / n;
+    let var = values.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n;
+    Spread {
+        mean,
+        spread: var.sqrt() / mean.abs(),
+    }
+}
+
+/// The bulk for an exclusion of `exclusion` local mean free paths at each wall.
+pub fn bulk(profiles: &[BinProfile], h: f64, exclusion: f64) -> Result<Bulk, AnalysisError> {
+    let (first_n, last_n) = (profiles[0].n, profiles[profiles.len() - 1].n);
+    let y_min = -0.5 * h + exclusion / first_n;
+    let y_max = 0.5 * h - exclusion / last_n;
+    let inside: Vec<usize> = (0..profiles.len())
+        .filter(|&b| profiles[b].y >= y_min && profiles[b].y <= y_max)
+        .collect();
+    if inside.len() < 4 {
+        return Err(AnalysisError::ThinBulk {
+            exclusion,
+            bins: inside.len(),
+        });
+    }
+    Ok(Bulk {
+        exclusion,
+        y_min,
+        y_max,
+        first: inside[0],
+        last: inside[inside.len() - 1],
+    })
+}
+
+/// χ over a range of bins.
+fn chi_over(p: &[BinProfile]) -> f64 {
+    p.iter().map(|b| b.n0 * b.t0).sum::<f64>() / p.iter().map(|b| b.n0 * b.temperature).sum::<f64>()
+}
+
+/// Λ over a range of bins: minus the slope of ln(n0/n) against ln T.
+fn lambda_over(p: &[BinProfile]) -> Result<f64, AnalysisError> {
+    if let Some(b) = p.iter().find(|b| !(b.n0 > 0.0 && b.n > 0.0 && b.temperature > 0.0)) {
+        return Err(AnalysisError::EmptyBin { y: b.y });
+    }
+    let x: Vec<f64> = p.iter().map(|b| b.temperature.ln()).collect();
+    let y: Vec<f64> = p.iter().map(|b| (b.n0 / b.n).ln()).collect();
+    Ok(-fit_line(&x, &y).0)
+}
+
+/// The full analysis of the merged sums and of each block.
+/// Statistical errors of χ and Λ by blocking (Flyvbjerg & Petersen): the blocks of each
+/// replica, in time order, are merged into batches of 1, 2, 3, ... consecutive blocks; at
+/// each level the standard error over all batches of all replicas is computed, and the
+/// largest over the levels that keep at least 4 batches is reported. The impurity profile
+/// relaxes by diffusion across the slab, slowly, so consecutive blocks are correlated and the
+/// level-1 error alone would be too small. Returns (χ error, Λ error, batches at level 1).
+fn blocking_errors(replicas: &[Vec<Block>], bulk: &Bulk, ctx: &Context) -> (f64, f64, usize) {
+    let per_replica = replicas.iter().map(Vec::len).min().unwrap_or(0);
+    let mut errors = (f64::NAN, f64::NAN);
+    let mut level_one = 0;
+    for size in 1..=per_replica {
+        let batches = per_replica / size * replicas.len();
+        if batches < 4 {
+            break;
+        }
+        let mut chis = Vec::new();
+        let mut lambdas = Vec::new();
+        for blocks in replicas {
+            for chunk in blocks.chunks_exact(size) {
+                let batch = merge(chunk);
+                let p = profiles(&batch, ctx);
+                let inner = &p[bulk.first..=bulk.last];
+                if let Ok(l) = lambda_over(inner) {
+                    chis.push(chi_over(inner));
+                    lambdas.push(l);
+                }
+            }
+        }
+        if chis.len() < 4 {
+            break;
+        }
+        if size == 1 {
+            level_one = chis.len();
+        }
+        let (ec, el) = (mean_and_error(&chis).1, mean_and_error(&lambdas).1);
+        errors = (max_or(errors.0, ec), max_or(errors.1, el));
+    }
+    (errors.0, errors.1, level_one)
+}
+
+fn max_or(a: f64, b: f64) -> f64 {
+    if a.is_nan() {
+        b
+    } else {
+        a.max(b)
+    }
+}
+
+/// The sum of blocks.
+pub fn merge(blocks: &[Block]) -> Block {
+    let mut total = Block::new(blocks[0].geometry);
+    for b in blocks {
+        total.merge(b);
+    }
+    total
+}
+
+/// The full analysis of the merged sums; `replicas` holds each replica's blocks in time order.
+pub fn analyse(merged: &Block, replicas: &[Vec<Block>], ctx: &Context) -> Result<Analysis, AnalysisError> {
+    let h = merged.geometry.h;
+    let profiles = profiles(merged, ctx);
+    let bulk = bulk(&profiles, h, ctx.bulk_exclusion)?;
+    let inner = &profiles[bulk.first..=bulk.last];
+    let chi = chi_over(inner);
+    let lambda = lambda_over(inner)?;
+    let lambda_whole = lambda_over(&profiles)?;
+
+    let (chi_err, lambda_err, blocks_used) = blocking_errors(replicas, &bulk, ctx);
+    let ys: Vec<f64> = inner.iter().map(|b| b.y).collect();
+    let t32: Vec<f64> = inner.iter().map(|b| b.temperature.powf(1.5)).collect();
+    let (t32_slope, t32_intercept) = fit_line(&ys, &t32);
+    let t32_residual = (ys
+        .iter()
+        .zip(&t32)
+        .map(|(y, t)| ((t - (t32_slope * y + t32_intercept)) / t).powi(2))
+        .sum::<f64>()
+        / ys.len() as f64)
+        .sqrt();
+
+    // a*: u_x = a* ∫ν dy + const, ν = n σ^{d−1} √(2T).
+    let width = merged.geometry.width();
+    let mut cumulative = Vec::with_capacity(inner.len());
+    let mut s = 0.0;
+    for b in inner {
+        s += b.n * ctx.dim.mean_free_path_factor() * (2.0 * b.temperature).sqrt() * width;
+        cumulative.push(s);
+    }
+    let u: Vec<f64> = inner.iter().map(|b| b.u_x).collect();
+    let a_star = fit_line(&cumulative, &u).0;
+
+    let sensitivity = [0.5, 1.0, 2.0]
+        .iter()
+        .filter_map(|f| {
+            let x = ctx.bulk_exclusion * f;
+            let b = crate::analysis::bulk(&profiles, h, x).ok()?;
+            let p = &profiles[b.first..=b.last];
+            Some((x, chi_over(p), lambda_over(p).ok()?))
+        })
+        .collect();
+
+    let window = (inner.len() / 3).max(4).min(inner.len());
+    let local_lambda = (0..=inner.len() - window)
+        .step_by((window / 2).max(1))
+        .filter_map(|s| {
+            let w = &inner[s..s + window];
+            Some((0.5 * (w[0].y + w[window - 1].y), lambda_over(w).ok()?))
+        })
+        .collect();
+
+    Ok(Analysis {
+        bulk,
+        chi,
+        chi_err,
+        lambda,
+        lambda_err,
+        lambda_whole,
+        heat_flux: spread(&inner.iter().map(|b| b.q_y).collect::<Vec<_>>()),
+        p_yy: spread(&inner.iter().map(|b| b.p_yy_flux).collect::<Vec<_>>()),
+        p_xy: spread(&inner.iter().map(|b| b.p_xy_flux).collect::<Vec<_>>()),
+        a_star,
+        zeta_star: inner.iter().map(|b| b.zeta_star).sum::<f64>() / inner.len() as f64,
+        t32_slope,
+        t32_residual,
+        sensitivity,
+        local_lambda,
+        blocks_used,
+        profiles,
+    })
+}
+
+/// Bulk energy balance of Case II: viscous heating −P_xy Δu_x and collisional cooling,
+/// both per unit area and time between the centres of the first and last bulk bins. In the
+/// uniform-heat-flux state they are equal (VGK14 eq. qbal); their difference is the change
+/// of q_y across the bulk.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EnergyBalance {
+    pub heating: f64,
+    pub cooling: f64,
+}
+
+impl EnergyBalance {
+    /// (heating − cooling)/cooling.
+    pub fn imbalance(&self) -> f64 {
+        (self.heating - self.cooling) / self.cooling
+    }
+}
+
+/// The energy balance of one block over the bulk of `bulk`.
+pub fn energy_balance(block: &Block, ctx: &Context, bulk: &Bulk) -> EnergyBalance {
+    let p = profiles(block, ctx);
+    let inner = &p[bulk.first..=bulk.last];
+    let p_xy = inner.iter().map(|b| b.p_xy_flux).sum::<f64>() / inner.len() as f64;
+    let du = inner[inner.len() - 1].u_x - inner[0].u_x;
+    let width = block.geometry.width();
+    let time = block.time.max(f64::MIN_POSITIVE);
+    let density = |b: usize| block.cooling[b] / (width * time);
+    let mut cooling = 0.0;
+    for b in bulk.first..bulk.last {
+        cooling += 0.5 * (density(b) + density(b + 1)) * width;
+    }
+    EnergyBalance {
+        heating: -p_xy * du,
+        cooling,
+    }
+}
+
+/// Mean and standard error of a sample.
+pub fn mean_and_standard_error(values: &[f64]) -> (f64, f64) {
+    mean_and_error(values)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampler::Geometry;
+
+    #[test]
+    fn line_fit_is_exact_on_a_line() {
+        let x = [0.0, 1.0, 2.0, 3.0];
+        let y = [1.0, 3.0, 5.0, 7.0];
+        assert_eq!(fit_line(&x, &y), (2.0, 1.0));
+    }
+
+    /// A synthetic block with a prescribed T(y), n ∝ 1/T and n0/n ∝ T^{−Λ}, sampled exactly
+    /// (counts proportional to the densities, Maxwellian second moments).
+    fn synthetic(lambda: f64, chi: f64) -> Block {
+        let g = Geometry { h: 10.0, bins: 20 };
+        let mut b = Block::new(g);
+        b.time = 1.0;
+        for k in 0..g.bins {
+            let t = 1.0 + 0.2 * k as f64;
+            let n = 1e6 / t;
+            let n0 = 1e6 * t.powf(-1.0 - lambda);
+            b.gas[k][0] = n;
+            for i in 4..7 {
+                b.gas[k][i] = n * t;
+            }
+            b.impurity[k][0] = n0;
+            b.impurity[k][4] = n0 * 3.0 * chi * t / 2.0;
+            b.gas_particle_snapshots += n;
+            b.impurity_particle_snapshots += n0;
+        }
+        b
+    }
+
+    #[test]
+    fn recovers_prescribed_lambda_and_chi() {
+        let block = synthetic(0.2, 1.3);
+        let ctx = Context {
+            dim: Dim::Three,
+            mu: 2.0,
+            bulk_exclusion: 0.0,
+        };
+        let a = analyse(&block, &[vec![block.clone(); 2], vec![block.clone(); 2]], &ctx).unwrap();
+        assert!((a.lambda - 0.2).abs() < 1e-12, "{}", a.lambda);
+        assert!((a.chi - 1.3).abs() < 1e-12, "{}", a.chi);
+        assert_eq!(a.chi_err, 0.0);
+    }
+
+    #[test]
+    fn thin_bulk_is_an_error() {
+        let block = synthetic(0.0, 1.0);
+        let ctx = Context {
+            dim: Dim::Three,
+            mu: 1.0,
+            bulk_exclusion: 100.0,
+        };
+        assert!(matches!(
+            analyse(&block, &[], &ctx),
+            Err(AnalysisError::ThinBulk { .. })
+        ));
+    }
+}

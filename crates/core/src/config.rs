@@ -1,0 +1,191 @@
+//! The TOML input of `granseg run`, shared by the DSMC and MD engines. Unknown keys are
+//! errors; every value is checked in [`crate::params`].
+
+use serde::{Deserialize, Serialize};
+
+/// A whole input file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Config {
+    /// "dsmc" (later also "md").
+    pub engine: String,
+    /// 2 (disks) or 3 (spheres); default 3.
+    #[serde(default = "default_dim")]
+    pub dim: u32,
+    /// "I" (white noise), "II" (shear) or "none" (walls only).
+    pub case: String,
+    /// Seed of the random number streams; default 1.
+    #[serde(default = "default_seed")]
+    pub seed: u64,
+    pub gas: GasConfig,
+    pub impurity: ImpurityConfig,
+    pub geometry: GeometryConfig,
+    pub run: RunConfig,
+    #[serde(default)]
+    pub dsmc: DsmcConfig,
+    #[serde(default)]
+    pub output: OutputConfig,
+}
+
+fn default_dim() -> u32 {
+    3
+}
+
+fn default_seed() -> u64 {
+    1
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GasConfig {
+    /// Gas–gas coefficient of restitution α, in (0, 1].
+    pub alpha: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ImpurityConfig {
+    /// Impurity–gas coefficient of restitution α0, in (0, 1].
+    pub alpha0: f64,
+    /// Mass ratio μ = m0/m.
+    pub mu: f64,
+    /// Diameter ratio ω = σ0/σ.
+    pub omega: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GeometryConfig {
+    /// Wall separation in mean free paths of the mean density.
+    pub h: f64,
+    /// T+/T−.
+    pub t_ratio: f64,
+    /// Top wall speed along x (Case II only; with `u_minus`). Default: found automatically.
+    pub u_plus: Option<f64>,
+    /// Bottom wall speed along x (Case II only; with `u_plus`).
+    pub u_minus: Option<f64>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunConfig {
+    /// Simulated gas particles per replica.
+    pub particles: u64,
+    /// Collisions per gas particle before sampling starts.
+    pub warmup: f64,
+    /// Collisions per gas particle while sampling.
+    pub sample: f64,
+    /// Independent replicas (different random streams of the same seed), run in parallel and
+    /// merged; default 2.
+    pub replicas: Option<u32>,
+}
+
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DsmcConfig {
+    /// Simulated impurity (tracer) particles per replica; default particles/2.
+    pub impurities: Option<u64>,
+    /// Collision cells across the slab; default 10 per mean free path (150 for h = 15).
+    pub cells: Option<u32>,
+    /// Time step in units of the mean free time at the mean density and T−,
+    /// λ̄/√(8T−/(πm)); default 0.05.
+    pub time_step: Option<f64>,
+    /// Memory of the Case I forcing's running average of the local collisional loss, in
+    /// time steps; default 100.
+    pub forcing_memory: Option<u32>,
+}
+
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputConfig {
+    /// Sampling bins across the slab; default 4 per mean free path (60 for h = 15).
+    pub bins: Option<u32>,
+    /// Bulk region: this many *local* mean free paths are excluded at each wall; default 2.
+    pub bulk_exclusion: Option<f64>,
+    /// Sampling blocks for the statistical errors; default 10.
+    pub blocks: Option<u32>,
+}
+
+/// A TOML input that could not be read, with its position.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SyntaxError {
+    pub line: usize,
+    pub column: usize,
+    pub message: String,
+}
+
+impl std::fmt::Display for SyntaxError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "line {}, column {}: {}", self.line, self.column, self.message)
+    }
+}
+
+impl Config {
+    /// Parse a TOML text; the error is one line with its position.
+    pub fn from_toml(text: &str) -> Result<Self, SyntaxError> {
+        toml::from_str(text).map_err(|e| {
+            let offset = e.span().map_or(0, |s| s.start);
+            let before = &text[..offset.min(text.len())];
+            let line = before.matches('\n').count() + 1;
+            let column = before.len() - before.rfind('\n').map_or(0, |p| p + 1) + 1;
+            SyntaxError {
+                line,
+                column,
+                message: e.message().replace('\n', " ").trim().to_string(),
+            }
+        })
+    }
+
+    /// The input as TOML, for the headers of output files.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a Config always serialises")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    pub const MINIMAL: &str = r#"
+engine = "dsmc"
+case = "I"
+[gas]
+alpha = 0.9
+[impurity]
+alpha0 = 0.9
+mu = 2.0
+omega = 1.0
+[geometry]
+h = 15.0
+t_ratio = 5.0
+[run]
+particles = 20000
+warmup = 200
+sample = 1000
+"#;
+
+    #[test]
+    fn minimal_input_parses_with_defaults() {
+        let c = Config::from_toml(MINIMAL).unwrap();
+        assert_eq!(c.dim, 3);
+        assert_eq!(c.seed, 1);
+        assert_eq!(c.dsmc, DsmcConfig::default());
+        let again = Config::from_toml(&c.to_toml()).unwrap();
+        assert_eq!(again, c);
+    }
+
+    #[test]
+    fn unknown_key_is_reported_with_position() {
+        let text = MINIMAL.replace("h = 15.0", "hh = 15.0");
+        let e = Config::from_toml(&text).unwrap_err();
+        assert!(e.message.contains("unknown field `hh`"), "{e}");
+        assert_eq!(e.line, 11);
+    }
+
+    #[test]
+    fn missing_key_is_reported() {
+        let text = MINIMAL.replace("alpha = 0.9\n", "");
+        let e = Config::from_toml(&text).unwrap_err();
+        assert!(e.message.contains("missing field `alpha`"), "{e}");
+    }
+}

@@ -1,0 +1,25 @@
+//! What both granseg engines share, in the order a run uses it:
+//!
+//! config (TOML, [`config`]) -> validated parameters ([`params`]) -> engine (DSMC | MD, other
+//! crates) -> sampler ([`sampler`]) -> analysis ([`analysis`]) -> output ([`output`]).
+//!
+//! Reduced units throughout: σ = m = 1 for the gas; temperatures in units of T− (the bottom
+//! wall); lengths in units of the mean free path λ̄ of the mean density n̄ (d = 3:
+//! λ̄ = 1/(√2 π n̄ σ²), d = 2: λ̄ = 1/(2√2 n̄ σ)); densities in units of n̄ (n0 in units of its
+//! own mean N0/V); velocities in units of √(T−/m); times in units of λ̄/√(T−/m).
+
+pub mod analysis;
+pub mod config;
+pub mod output;
+pub mod params;
+pub mod sampler;
+
+pub use config::Config;
+pub use params::{Engine, FlowCase, ParameterError, Parameters, WallSpeeds};
+pub use sampler::{Block, Geometry};
+
+/// The units statement written into every output file.
+pub const UNITS: &str = "reduced units: sigma = m = 1 (gas); temperatures in units of T- (bottom wall); \
+lengths in mean free paths lambda of the mean density n (d = 3: 1/(sqrt(2) pi n sigma^2), d = 2: 1/(2 sqrt(2) n sigma)); \
+densities in units of n (impurity density in units of its mean); velocities in units of sqrt(T-/m); \
+times in units of lambda/sqrt(T-/m); pressures in units of n T-; heat flux in units of n T- sqrt(T-/m)";

@@ -1,0 +1,406 @@
+//! Validated run parameters: every value of a [`Config`] checked against its allowed range,
+//! defaults filled in, derived quantities computed. An engine never sees an invalid value.
+
+use crate::config::Config;
+use granseg_theory::{Case, Dim, Mechanics};
+use std::fmt;
+
+/// A value outside its allowed range: the key (as in the TOML file), the value and the range.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParameterError {
+    pub key: String,
+    pub value: String,
+    pub allowed: String,
+}
+
+impl fmt::Display for ParameterError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{} = {} is outside the allowed range: {}",
+            self.key, self.value, self.allowed
+        )
+    }
+}
+
+impl std::error::Error for ParameterError {}
+
+fn bad(key: &str, value: impl fmt::Display, allowed: &str) -> ParameterError {
+    ParameterError {
+        key: key.to_string(),
+        value: value.to_string(),
+        allowed: allowed.to_string(),
+    }
+}
+
+/// Which engine solves the problem.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Engine {
+    /// Direct simulation Monte Carlo of the Boltzmann + Boltzmann–Lorentz equations.
+    Dsmc,
+}
+
+/// Which steady state is driven.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FlowCase {
+    /// Case I: white-noise forcing keeps the heat flux uniform.
+    I,
+    /// Case II: the walls shear the gas.
+    II,
+    /// Walls only (elastic Fourier flow when α = 1).
+    None,
+}
+
+impl FlowCase {
+    /// "I", "II" or "none".
+    pub fn name(self) -> &'static str {
+        match self {
+            FlowCase::I => "I",
+            FlowCase::II => "II",
+            FlowCase::None => "none",
+        }
+    }
+
+    /// The theory case whose χ and Λ a run is compared with: Case I and II as they are; walls
+    /// only with an elastic gas is Case I without forcing (ζ* = 0); otherwise none.
+    pub fn theory_case(self, alpha: f64) -> Option<Case> {
+        match self {
+            FlowCase::I => Some(Case::I),
+            FlowCase::II => Some(Case::II),
+            FlowCase::None if alpha == 1.0 => Some(Case::I),
+            FlowCase::None => None,
+        }
+    }
+}
+
+/// Wall speeds along x.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum WallSpeeds {
+    /// U+ = U− = 0 (Cases I and none).
+    AtRest,
+    /// Given by the user (Case II).
+    Fixed { u_plus: f64, u_minus: f64 },
+    /// Case II: U± = ±ΔU/2 with ΔU found by the energy balance, starting from the theory's
+    /// bulk estimate.
+    Calibrated { initial_difference: f64 },
+}
+
+/// DSMC settings, all validated.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DsmcSettings {
+    pub impurities: usize,
+    pub cells: usize,
+    /// Time step in units of λ̄/√(T−/m).
+    pub time_step: f64,
+    /// The same in units of the mean free time at n̄ and T−.
+    pub time_step_mft: f64,
+    pub forcing_memory: usize,
+}
+
+/// Sampling and analysis settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OutputSettings {
+    pub bins: usize,
+    pub bulk_exclusion: f64,
+    pub blocks: usize,
+}
+
+/// Everything a run needs, validated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Parameters {
+    pub engine: Engine,
+    pub case: FlowCase,
+    pub seed: u64,
+    pub mechanics: Mechanics,
+    /// Wall separation in mean free paths.
+    pub h: f64,
+    /// T+/T− (T− = 1).
+    pub t_ratio: f64,
+    pub walls: WallSpeeds,
+    pub particles: usize,
+    pub warmup: f64,
+    pub sample: f64,
+    pub replicas: usize,
+    pub dsmc: DsmcSettings,
+    pub output: OutputSettings,
+    /// The input as given, echoed in output headers.
+    pub config: Config,
+}
+
+/// Mean speed √(8T/(πm)) at T = T− = 1.
+pub fn mean_speed_cold() -> f64 {
+    (8.0 / std::f64::consts::PI).sqrt()
+}
+
+fn restitution(key: &str, v: f64) -> Result<f64, ParameterError> {
+    if v > 0.0 && v <= 1.0 {
+        Ok(v)
+    } else {
+        Err(bad(key, v, "(0, 1]"))
+    }
+}
+
+fn positive(key: &str, v: f64, allowed: &str) -> Result<f64, ParameterError> {
+    if v > 0.0 && v.is_finite() {
+        Ok(v)
+    } else {
+        Err(bad(key, v, allowed))
+    }
+}
+
+fn within(key: &str, v: f64, lo: f64, hi: f64) -> Result<f64, ParameterError> {
+    if v >= lo && v <= hi {
+        Ok(v)
+    } else {
+        Err(bad(key, v, &format!("[{lo}, {hi}]")))
+    }
+}
+
+fn count(key: &str, v: u64, lo: u64, hi: u64) -> Result<usize, ParameterError> {
+    if (lo..=hi).contains(&v) {
+        Ok(v as usize)
+    } else {
+        Err(bad(key, v, &format!("[{lo}, {hi}] (a whole number)")))
+    }
+}
+
+impl Parameters {
+    /// Check every value of `config`, fill in the defaults, and derive the rest.
+    pub fn new(config: &Config) -> Result<Self, ParameterError> {
+        let engine = match config.engine.as_str() {
+            "dsmc" => Engine::Dsmc,
+            "md" => return Err(bad("engine", "\"md\"", "\"dsmc\" (the MD engine is not built yet)")),
+            other => return Err(bad("engine", format!("\"{other}\""), "\"dsmc\"")),
+        };
+        let dim = match config.dim {
+            2 => Dim::Two,
+            3 => Dim::Three,
+            d => return Err(bad("dim", d, "2 or 3")),
+        };
+        let case = match config.case.as_str() {
+            "I" => FlowCase::I,
+            "II" => FlowCase::II,
+            "none" => FlowCase::None,
+            other => return Err(bad("case", format!("\"{other}\""), "\"I\", \"II\" or \"none\"")),
+        };
+        let mechanics = Mechanics {
+            alpha: restitution("gas.alpha", config.gas.alpha)?,
+            alpha0: restitution("impurity.alpha0", config.impurity.alpha0)?,
+            mu: within("impurity.mu", config.impurity.mu, 1e-3, 1e3)?,
+            omega: within("impurity.omega", config.impurity.omega, 1e-2, 1e2)?,
+            dim,
+        };
+        let g = &config.geometry;
+        let h = within("geometry.h", g.h, 1.0, 1e4)?;
+        let t_ratio = within("geometry.t_ratio", g.t_ratio, 1e-2, 1e2)?;
+        let walls = wall_speeds(config, case, &mechanics, h, t_ratio)?;
+        let particles = count("run.particles", config.run.particles, 100, 100_000_000)?;
+        let warmup = within("run.warmup", config.run.warmup, 0.0, 1e7)?;
+        let sample = positive("run.sample", config.run.sample, "(0, 1e7]")?;
+        within("run.sample", sample, 0.0, 1e7)?;
+        let replicas = count("run.replicas", u64::from(config.run.replicas.unwrap_or(2)), 1, 1024)?;
+        let dsmc = dsmc_settings(config, h, particles)?;
+        let output = output_settings(config, h)?;
+        Ok(Parameters {
+            engine,
+            case,
+            seed: config.seed,
+            mechanics,
+            h,
+            t_ratio,
+            walls,
+            particles,
+            warmup,
+            sample,
+            replicas,
+            dsmc,
+            output,
+            config: config.clone(),
+        })
+    }
+
+    pub fn dim(&self) -> Dim {
+        self.mechanics.dim
+    }
+}
+
+fn wall_speeds(
+    config: &Config,
+    case: FlowCase,
+    mechanics: &Mechanics,
+    h: f64,
+    t_ratio: f64,
+) -> Result<WallSpeeds, ParameterError> {
+    let g = &config.geometry;
+    match (case, g.u_plus, g.u_minus) {
+        (FlowCase::II, None, None) => {
+            let profile = granseg_theory::LtuProfile::new(t_ratio, h).map_err(|_| {
+                bad(
+                    "geometry.t_ratio",
+                    t_ratio,
+                    "a value other than 1 in Case II (the wall-speed estimate needs a gradient)",
+                )
+            })?;
+            Ok(WallSpeeds::Calibrated {
+                initial_difference: profile.wall_speed_difference(mechanics),
+            })
+        }
+        (FlowCase::II, Some(up), Some(um)) => {
+            let up = within("geometry.u_plus", up, -1e3, 1e3)?;
+            let um = within("geometry.u_minus", um, -1e3, 1e3)?;
+            Ok(WallSpeeds::Fixed {
+                u_plus: up,
+                u_minus: um,
+            })
+        }
+        (FlowCase::II, Some(_), None) => Err(bad("geometry.u_minus", "(missing)", "given together with u_plus")),
+        (FlowCase::II, None, Some(_)) => Err(bad("geometry.u_plus", "(missing)", "given together with u_minus")),
+        (_, Some(u), _) => Err(bad(
+            "geometry.u_plus",
+            u,
+            "only in case = \"II\" (the walls are at rest otherwise)",
+        )),
+        (_, _, Some(u)) => Err(bad(
+            "geometry.u_minus",
+            u,
+            "only in case = \"II\" (the walls are at rest otherwise)",
+        )),
+        _ => Ok(WallSpeeds::AtRest),
+    }
+}
+
+fn dsmc_settings(config: &Config, h: f64, particles: usize) -> Result<DsmcSettings, ParameterError> {
+    let d = &config.dsmc;
+    let impurities = count(
+        "dsmc.impurities",
+        d.impurities.unwrap_or((particles as u64 / 2).max(1)),
+        1,
+        100_000_000,
+    )?;
+    let default_cells = (10.0 * h).round() as u64;
+    let max_cells = (particles / 2) as u64;
+    let cells = count(
+        "dsmc.cells",
+        d.cells.map_or(default_cells.min(max_cells), u64::from),
+        1,
+        max_cells,
+    )?;
+    let time_step_mft = within("dsmc.time_step", d.time_step.unwrap_or(0.05), 1e-4, 1.0)?;
+    let forcing_memory = count(
+        "dsmc.forcing_memory",
+        u64::from(d.forcing_memory.unwrap_or(100)),
+        1,
+        1_000_000,
+    )?;
+    Ok(DsmcSettings {
+        impurities,
+        cells,
+        time_step: time_step_mft / mean_speed_cold(),
+        time_step_mft,
+        forcing_memory,
+    })
+}
+
+fn output_settings(config: &Config, h: f64) -> Result<OutputSettings, ParameterError> {
+    let o = &config.output;
+    let bins = count(
+        "output.bins",
+        u64::from(o.bins.unwrap_or((4.0 * h).round().max(8.0) as u32)),
+        8,
+        100_000,
+    )?;
+    let bulk_exclusion = within("output.bulk_exclusion", o.bulk_exclusion.unwrap_or(2.0), 0.0, 1e3)?;
+    let blocks = count("output.blocks", u64::from(o.blocks.unwrap_or(10)), 2, 10_000)?;
+    Ok(OutputSettings {
+        bins,
+        bulk_exclusion,
+        blocks,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn config(edit: impl FnOnce(&mut Config)) -> Config {
+        let mut c = Config::from_toml(
+            r#"
+engine = "dsmc"
+case = "II"
+[gas]
+alpha = 0.9
+[impurity]
+alpha0 = 0.9
+mu = 2.0
+omega = 1.0
+[geometry]
+h = 15.0
+t_ratio = 5.0
+[run]
+particles = 20000
+warmup = 200
+sample = 1000
+"#,
+        )
+        .unwrap();
+        edit(&mut c);
+        c
+    }
+
+    #[test]
+    fn defaults_and_derived_values() {
+        let p = Parameters::new(&config(|_| {})).unwrap();
+        assert_eq!(p.dsmc.cells, 150);
+        assert_eq!(p.output.bins, 60);
+        assert_eq!(p.dsmc.impurities, 10000);
+        assert_eq!(p.replicas, 2);
+        match p.walls {
+            WallSpeeds::Calibrated { initial_difference } => assert!((initial_difference - 11.1).abs() < 0.1),
+            w => panic!("{w:?}"),
+        }
+    }
+
+    #[test]
+    fn every_range_is_checked() {
+        type Edit = Box<dyn Fn(&mut Config)>;
+        let cases: Vec<(Edit, &str)> = vec![
+            (
+                Box::new(|c| c.gas.alpha = 1.5),
+                "gas.alpha = 1.5 is outside the allowed range: (0, 1]",
+            ),
+            (Box::new(|c| c.impurity.alpha0 = 0.0), "impurity.alpha0 = 0"),
+            (Box::new(|c| c.impurity.mu = -1.0), "impurity.mu = -1"),
+            (Box::new(|c| c.impurity.omega = f64::NAN), "impurity.omega = NaN"),
+            (
+                Box::new(|c| c.geometry.h = 0.5),
+                "geometry.h = 0.5 is outside the allowed range: [1, 10000]",
+            ),
+            (Box::new(|c| c.geometry.t_ratio = 0.0), "geometry.t_ratio = 0"),
+            (Box::new(|c| c.run.particles = 10), "run.particles = 10"),
+            (Box::new(|c| c.run.sample = 0.0), "run.sample = 0"),
+            (Box::new(|c| c.run.warmup = -1.0), "run.warmup = -1"),
+            (Box::new(|c| c.run.replicas = Some(0)), "run.replicas = 0"),
+            (Box::new(|c| c.dim = 4), "dim = 4"),
+            (Box::new(|c| c.case = "III".into()), "case = \"III\""),
+            (Box::new(|c| c.engine = "lammps".into()), "engine = \"lammps\""),
+            (Box::new(|c| c.dsmc.time_step = Some(2.0)), "dsmc.time_step = 2"),
+            (Box::new(|c| c.dsmc.cells = Some(20000)), "dsmc.cells = 20000"),
+            (Box::new(|c| c.output.bins = Some(2)), "output.bins = 2"),
+            (
+                Box::new(|c| c.geometry.u_plus = Some(1.0)),
+                "geometry.u_minus = (missing)",
+            ),
+            (
+                Box::new(|c| {
+                    c.case = "I".into();
+                    c.geometry.u_plus = Some(1.0)
+                }),
+                "geometry.u_plus = 1 is outside the allowed range: only in case = \"II\"",
+            ),
+        ];
+        for (edit, expected) in cases {
+            let e = Parameters::new(&config(edit)).unwrap_err().to_string();
+            assert!(e.starts_with(expected), "{e} (expected {expected})");
+        }
+    }
+}

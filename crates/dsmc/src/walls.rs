@@ -1,0 +1,60 @@
+//! Diffuse (thermal) walls: a particle that hits a wall leaves with the wall's flux-weighted
+//! Maxwellian for its own mass, at the wall's temperature and moving with the wall along x.
+
+use crate::random::{normal, uniform_open0, Xoshiro};
+use granseg_theory::Dim;
+
+/// One wall: temperature (units of T−) and speed along x (units of √(T−/m)).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Wall {
+    pub temperature: f64,
+    pub speed: f64,
+}
+
+impl Wall {
+    /// The velocity of a particle of mass `mass` leaving the wall; `up` is +1 for the bottom
+    /// wall (the particle leaves upward) and −1 for the top wall. The normal component has
+    /// density ∝ |v_y| exp(−m v_y²/2T); the tangential ones are Gaussian about the wall's
+    /// velocity.
+    #[inline]
+    pub fn emit(&self, mass: f64, up: f64, dim: Dim, rng: &mut Xoshiro) -> [f64; 3] {
+        let scale = (self.temperature / mass).sqrt();
+        let normal_speed = scale * (-2.0 * uniform_open0(rng).ln()).sqrt();
+        let vx = self.speed + scale * normal(rng);
+        let vz = match dim {
+            Dim::Three => scale * normal(rng),
+            Dim::Two => 0.0,
+        };
+        [vx, up * normal_speed, vz]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::random::stream;
+
+    #[test]
+    fn emitted_flux_carries_the_wall_temperature() {
+        // For a flux-weighted Maxwellian: ⟨v_y²⟩ = 2T/m and ⟨v_x⟩ = U, ⟨(v_x − U)²⟩ = T/m.
+        // 4e5 draws: standard errors ~ 2e-3 relative; tolerance 1e-2.
+        let wall = Wall {
+            temperature: 5.0,
+            speed: 1.5,
+        };
+        let mut rng = stream(5, 0);
+        let n = 400_000;
+        let (mut vy2, mut vx, mut vx2) = (0.0, 0.0, 0.0);
+        for _ in 0..n {
+            let v = wall.emit(2.0, -1.0, Dim::Three, &mut rng);
+            assert!(v[1] < 0.0);
+            vy2 += v[1] * v[1];
+            vx += v[0];
+            vx2 += (v[0] - 1.5) * (v[0] - 1.5);
+        }
+        let n = n as f64;
+        assert!((vy2 / n / (2.0 * 5.0 / 2.0) - 1.0).abs() < 1e-2);
+        assert!((vx / n - 1.5).abs() < 1e-2);
+        assert!((vx2 / n / (5.0 / 2.0) - 1.0).abs() < 1e-2);
+    }
+}

@@ -1,0 +1,294 @@
+use granseg_core::analysis::{self, merge, Analysis, AnalysisError, Context, EnergyBalance};
+use granseg_core::{Block, FlowCase, Geometry, Parameters, WallSpeeds};
+use granseg_dsmc::Dsmc;
+use granseg_theory::{cooling, GasShear};
+use rayon::prelude::*;
+use serde_json::{json, Value};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::time::{Duration, Instant};
+
+/// What a caller sees of a run in progress.
+pub trait Observer: Sync {
+    /// `done` of `total` gas–gas collisions (all replicas), in the named phase.
+    fn progress(&self, done: u64, total: u64, phase: &str);
+    /// A log line.
+    fn message(&self, line: &str);
+}
+
+/// Why a run produced no result.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error("analysis: {0}")]
+    Analysis(#[from] AnalysisError),
+}
+
+/// A finished run.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    pub analysis: Analysis,
+    pub summary: Value,
+}
+
+/// One calibration round of the Case II wall speed.
+#[derive(Debug, Clone, Copy)]
+struct Round {
+    difference: f64,
+    balance: EnergyBalance,
+    error: f64,
+}
+
+struct Driver<'a> {
+    params: &'a Parameters,
+    engines: Vec<Dsmc>,
+    geometry: Geometry,
+    ctx: Context,
+    counter: &'a AtomicU64,
+}
+
+impl Driver<'_> {
+    /// Every replica runs `per_particle` collisions per gas particle (no sampling).
+    fn advance(&mut self, per_particle: f64) {
+        let counter = self.counter;
+        self.engines
+            .par_iter_mut()
+            .for_each(|e| e.run_collisions(per_particle, None, Some(counter)));
+    }
+
+    /// Every replica samples `per_particle` collisions per gas particle into a block of its
+    /// own; the blocks are returned in replica order.
+    fn sample(&mut self, per_particle: f64) -> Vec<Block> {
+        let (counter, geometry) = (self.counter, self.geometry);
+        self.engines
+            .par_iter_mut()
+            .map(|e| {
+                let mut block = Block::new(geometry);
+                e.run_collisions(per_particle, Some(&mut block), Some(counter));
+                block
+            })
+            .collect()
+    }
+
+    fn set_difference(&mut self, difference: f64) {
+        for e in &mut self.engines {
+            e.set_wall_speeds(0.5 * difference, -0.5 * difference);
+        }
+    }
+
+    /// Case II: relax 30% of the warmup at the theory's estimate of U+ − U−, then up to seven
+    /// rounds of 10%: each lets the gas adapt for the first 40% of the round, measures the
+    /// bulk heating H and cooling C over the rest (three sub-blocks give the error of H − C),
+    /// and rescales U+ − U− by (C/H)^{3/4}. The exponent 3/4 (not the 1/2 of H ∝ (U+ − U−)²)
+    /// allows for the bulk heating up as the walls speed up. The rounds stop once |H − C| is
+    /// below both twice its error and 0.5% of C.
+    fn calibrate(&mut self, initial: f64, observer: &dyn Observer) -> Vec<Round> {
+        let warmup = self.params.warmup;
+        self.advance(0.3 * warmup);
+        let mut used = 0.3;
+        let mut difference = initial;
+        let mut rounds = Vec::new();
+        while used < 0.95 && warmup > 0.0 {
+            self.advance(0.04 * warmup);
+            let sub: Vec<Block> = (0..3).map(|_| merge(&self.sample(0.02 * warmup))).collect();
+            used += 0.1;
+            let whole = merge(&sub);
+            let profiles = analysis::profiles(&whole, &self.ctx);
+            let Ok(bulk) = analysis::bulk(&profiles, self.geometry.h, self.ctx.bulk_exclusion) else {
+                break;
+            };
+            let balance = analysis::energy_balance(&whole, &self.ctx, &bulk);
+            let diffs: Vec<f64> = sub
+                .iter()
+                .map(|b| {
+                    let e = analysis::energy_balance(b, &self.ctx, &bulk);
+                    e.heating - e.cooling
+                })
+                .collect();
+            let error = analysis::mean_and_standard_error(&diffs).1;
+            rounds.push(Round {
+                difference,
+                balance,
+                error,
+            });
+            observer.message(&format!(
+                "calibration round {}: U+ - U- = {difference:.4}, bulk heating {:.5e}, cooling {:.5e}, imbalance {:+.3}%",
+                rounds.len(),
+                balance.heating,
+                balance.cooling,
+                100.0 * balance.imbalance()
+            ));
+            let gap = (balance.heating - balance.cooling).abs();
+            if gap <= 2.0 * error && gap <= 0.005 * balance.cooling {
+                break;
+            }
+            difference *= (balance.cooling / balance.heating).powf(0.75).clamp(0.8, 1.25);
+            self.set_difference(difference);
+        }
+        if used < 1.0 {
+            self.advance((1.0 - used) * warmup);
+        }
+        rounds
+    }
+}
+
+/// Run `params` to the end and analyse it.
+pub fn run(params: &Parameters, observer: &dyn Observer) -> Result<Outcome, RunError> {
+    let start = Instant::now();
+    let geometry = Geometry {
+        h: params.h,
+        bins: params.output.bins,
+    };
+    let ctx = Context {
+        dim: params.dim(),
+        mu: params.mechanics.mu,
+        bulk_exclusion: params.output.bulk_exclusion,
+    };
+    let engines: Vec<Dsmc> = (0..params.replicas)
+        .into_par_iter()
+        .map(|r| Dsmc::new(params, r))
+        .collect();
+    let counter = AtomicU64::new(0);
+    let mut driver = Driver {
+        params,
+        engines,
+        geometry,
+        ctx,
+        counter: &counter,
+    };
+    let total = ((params.warmup + params.sample) * 0.5 * params.particles as f64 * params.replicas as f64) as u64;
+    let done = AtomicBool::new(false);
+    let mut by_replica: Vec<Vec<Block>> = vec![Vec::new(); params.replicas];
+    let mut rounds = Vec::new();
+    std::thread::scope(|scope| {
+        let (counter, done_flag) = (&counter, &done);
+        scope.spawn(move || {
+            while !done_flag.load(Ordering::Relaxed) {
+                observer.progress(counter.load(Ordering::Relaxed), total, "running");
+                std::thread::sleep(Duration::from_millis(200));
+            }
+        });
+        match params.walls {
+            WallSpeeds::Calibrated { initial_difference } => rounds = driver.calibrate(initial_difference, observer),
+            _ => driver.advance(params.warmup),
+        }
+        observer.message("warmup done, sampling");
+        for _ in 0..params.output.blocks {
+            for (r, block) in driver
+                .sample(params.sample / params.output.blocks as f64)
+                .into_iter()
+                .enumerate()
+            {
+                by_replica[r].push(block);
+            }
+        }
+        done.store(true, Ordering::Relaxed);
+    });
+    observer.progress(total, total, "done");
+    let blocks: Vec<Block> = by_replica.iter().flatten().cloned().collect();
+    let merged = merge(&blocks);
+    let analysis = analysis::analyse(&merged, &by_replica, &ctx)?;
+    let wall_seconds = start.elapsed().as_secs_f64();
+    let summary = summary(params, &driver, &analysis, &merged, &blocks, &rounds, wall_seconds);
+    Ok(Outcome { analysis, summary })
+}
+
+fn finite(x: f64) -> Value {
+    if x.is_finite() {
+        json!(x)
+    } else {
+        Value::Null
+    }
+}
+
+fn summary(
+    params: &Parameters,
+    driver: &Driver,
+    a: &Analysis,
+    merged: &Block,
+    blocks: &[Block],
+    rounds: &[Round],
+    wall_seconds: f64,
+) -> Value {
+    let m = &params.mechanics;
+    let theory_case = params.case.theory_case(m.alpha);
+    let theory = theory_case.and_then(|case| {
+        let chi = granseg_theory::chi(m, case).ok()?;
+        Some(json!({
+            "case": case.name(),
+            "chi": chi,
+            "lambda": granseg_theory::lambda_at(m, chi),
+            "lambda_at_measured_chi": a.chi.is_finite().then(|| granseg_theory::lambda_at(m, a.chi)),
+        }))
+    });
+    let collisions: u64 = driver.engines.iter().map(Dsmc::collisions).sum();
+    let impurity_collisions: u64 = driver.engines.iter().map(Dsmc::impurity_collisions).sum();
+    let steps: u64 = driver.engines.iter().map(Dsmc::steps).sum();
+    let particle_steps = steps as f64 * (params.particles + params.dsmc.impurities) as f64;
+    let (u_plus, u_minus) = driver.engines[0].wall_speeds();
+    let energy_balance = (params.case == FlowCase::II).then(|| {
+        let whole = analysis::energy_balance(merged, &driver.ctx, &a.bulk);
+        let diffs: Vec<f64> = blocks
+            .iter()
+            .map(|b| {
+                let e = analysis::energy_balance(b, &driver.ctx, &a.bulk);
+                (e.heating - e.cooling) / whole.cooling
+            })
+            .collect();
+        json!({
+            "heating": whole.heating, "cooling": whole.cooling,
+            "relative_imbalance": whole.imbalance(),
+            "relative_imbalance_err": finite(analysis::mean_and_standard_error(&diffs).1),
+            "calibration_rounds": rounds.iter().map(|r| json!({
+                "u_difference": r.difference, "heating": r.balance.heating, "cooling": r.balance.cooling,
+                "imbalance_err": r.error})).collect::<Vec<_>>(),
+        })
+    });
+    json!({
+        "granseg_version": env!("CARGO_PKG_VERSION"),
+        "engine": "dsmc",
+        "case": params.case.name(),
+        "dim": m.dim.get(),
+        "seed": params.seed,
+        "units": granseg_core::UNITS,
+        "input": params.config,
+        "chi": finite(a.chi),
+        "chi_err": finite(a.chi_err),
+        "lambda": finite(a.lambda),
+        "lambda_err": finite(a.lambda_err),
+        "lambda_whole": finite(a.lambda_whole),
+        "lambda_bulk_minus_whole": finite((a.lambda - a.lambda_whole).abs()),
+        "theory": theory,
+        "heat_flux": finite(a.heat_flux.mean),
+        "heat_flux_spread": finite(a.heat_flux.spread),
+        "pyy": finite(a.p_yy.mean),
+        "pyy_spread": finite(a.p_yy.spread),
+        "pxy": finite(a.p_xy.mean),
+        "pxy_spread": finite(a.p_xy.spread),
+        "a_star": finite(a.a_star),
+        "a_star_theory": (params.case == FlowCase::II).then(|| GasShear::new(m).a_star),
+        "zeta_star": finite(a.zeta_star),
+        "zeta_star_theory": cooling::zeta_star(m),
+        "t32_slope": finite(a.t32_slope),
+        "t32_residual": finite(a.t32_residual),
+        "bulk": {"exclusion": a.bulk.exclusion, "y_min": a.bulk.y_min, "y_max": a.bulk.y_max,
+                 "bins": a.bulk.last - a.bulk.first + 1},
+        "sensitivity": a.sensitivity.iter().map(|(x, c, l)| json!({"exclusion": x, "chi": c, "lambda": l})).collect::<Vec<_>>(),
+        "local_lambda": a.local_lambda.iter().map(|(y, l)| json!({"y": y, "lambda": l})).collect::<Vec<_>>(),
+        "blocks": a.blocks_used,
+        "energy_balance": energy_balance,
+        "u_plus": u_plus,
+        "u_minus": u_minus,
+        "particles": params.particles,
+        "impurities": params.dsmc.impurities,
+        "replicas": params.replicas,
+        "cells": params.dsmc.cells,
+        "time_step": params.dsmc.time_step,
+        "time_step_mean_free_times": params.dsmc.time_step_mft,
+        "simulated_time": driver.engines[0].time(),
+        "collisions": collisions,
+        "impurity_collisions": impurity_collisions,
+        "particle_steps": particle_steps,
+        "wall_seconds": wall_seconds,
+        "particle_steps_per_second": particle_steps / wall_seconds,
+        "collisions_per_second": collisions as f64 / wall_seconds,
+    })
+}

@@ -1,0 +1,172 @@
+//! Slab runs of the DSMC engine through the driver: elastic Fourier flow, reproducibility,
+//! and (marked #[ignore], run by CI's --release validation step) the paper's states against
+//! the theory.
+
+mod common;
+use common::{input, num, params, run, theory};
+
+/// Chapman–Enskog thermal conductivity of hard spheres, κ = 1.025 (75/64) σ^{-2} √(T/(πm))
+/// (the factor 1.025 is the higher Sonine correction), in units of n̄λ̄√(T−/m) with
+/// σ² = 1/(√2 π n̄ λ̄): κ = 1.025 (75/64) √(2π) √T.
+fn kappa_chapman_enskog() -> f64 {
+    1.025 * 75.0 / 64.0 * (2.0 * std::f64::consts::PI).sqrt()
+}
+
+#[test]
+fn elastic_fourier_flow() {
+    // Near the Navier–Stokes regime (h = 30 mean free paths, T+/T− = 2: local Knudsen number
+    // λ∂ln T/∂y ≈ 0.03), away from the Knudsen layers (5 local mean free paths). There
+    // q_y = −κ0 √T ∂T/∂y = −(2/3) κ0 ∂(T^{3/2})/∂y with κ0 the Chapman–Enskog value. The
+    // statistical error of κ0 here is ~0.5% (block estimates); the DSMC discretisation error
+    // (cells of 0.1 λ̄, Δt = τ/20) is below 1%; the tolerance is the 3%.
+    let p = params(&input(
+        "none",
+        1.0,
+        1.0,
+        1.0,
+        30.0,
+        2.0,
+        "particles = 10000\nwarmup = 400\nsample = 400",
+        "[output]\nbulk_exclusion = 5.0",
+    ));
+    let o = run(&p);
+    let kappa = -num(&o, "heat_flux") / (2.0 / 3.0 * num(&o, "t32_slope"));
+    let expected = kappa_chapman_enskog();
+    assert!(
+        (kappa / expected - 1.0).abs() < 0.03,
+        "κ0 = {kappa}, Chapman–Enskog {expected}"
+    );
+    assert!(
+        num(&o, "t32_residual") < 0.01,
+        "T^(3/2) not linear: {}",
+        num(&o, "t32_residual")
+    );
+    assert!(
+        num(&o, "heat_flux_spread") < 0.02,
+        "q_y not uniform: {}",
+        num(&o, "heat_flux_spread")
+    );
+    assert!(
+        num(&o, "pyy_spread") < 0.005,
+        "P_yy not uniform: {}",
+        num(&o, "pyy_spread")
+    );
+}
+
+#[test]
+fn same_seed_same_numbers_whatever_the_thread_count() {
+    let p = params(&input(
+        "I",
+        0.8,
+        0.8,
+        2.0,
+        10.0,
+        3.0,
+        "particles = 2000\nwarmup = 10\nsample = 20\nreplicas = 3",
+        "",
+    ));
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap()
+        .install(|| run(&p));
+    let two = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap()
+        .install(|| run(&p));
+    for key in [
+        "chi",
+        "chi_err",
+        "lambda",
+        "lambda_err",
+        "heat_flux",
+        "pyy",
+        "collisions",
+        "impurity_collisions",
+    ] {
+        assert_eq!(one.summary[key], two.summary[key], "{key}");
+    }
+    let mut q = p.clone();
+    q.seed += 1;
+    assert_ne!(
+        run(&q).summary["lambda"],
+        one.summary["lambda"],
+        "another seed, other numbers"
+    );
+}
+
+const VALIDATION_RUN: &str = "particles = 20000\nwarmup = 300\nsample = 800\nreplicas = 2";
+
+/// χ = 1 and Λ = 0 for an impurity identical to the gas. Tolerances: 3 standard errors, and
+/// for χ the bias of a finite number of particles per cell (DSMC correlations; measured
+/// ≈ −3e-3 at ~130 particles per cell, FORMULAS.md sec. 8), allowed as 5e-3.
+fn identical_tracer(case: &str) {
+    let o = run(&params(&input(case, 0.9, 0.9, 1.0, 15.0, 5.0, VALIDATION_RUN, "")));
+    let (chi, chi_err) = (num(&o, "chi"), num(&o, "chi_err"));
+    let (lambda, lambda_err) = (num(&o, "lambda"), num(&o, "lambda_err"));
+    assert!(
+        (chi - 1.0).abs() < 3.0 * chi_err + 5e-3,
+        "case {case}: χ = {chi} ± {chi_err}"
+    );
+    assert!(
+        lambda.abs() < 3.0 * lambda_err,
+        "case {case}: Λ = {lambda} ± {lambda_err}"
+    );
+}
+
+#[test]
+#[ignore = "validation: ~20 s in release"]
+fn identical_tracer_case_i() {
+    identical_tracer("I");
+}
+
+#[test]
+#[ignore = "validation: ~20 s in release"]
+fn identical_tracer_case_ii() {
+    identical_tracer("II");
+}
+
+#[test]
+#[ignore = "validation: ~20 s in release"]
+fn paper_point_case_i() {
+    // α = α0 = 0.9, μ = 2, ω = 1, T+/T− = 5, h = 15 (VGK14 Figs. 1-2). Model tolerances on top
+    // of 3σ: χ 1% (the Maxwellian approximation of eq. 3.3), Λ 0.03 (second Sonine).
+    let o = run(&params(&input("I", 0.9, 0.9, 2.0, 15.0, 5.0, VALIDATION_RUN, "")));
+    let (chi, chi_err, chi_th) = (num(&o, "chi"), num(&o, "chi_err"), theory(&o, "chi"));
+    let (lambda, lambda_err, lambda_th) = (num(&o, "lambda"), num(&o, "lambda_err"), theory(&o, "lambda"));
+    assert!(
+        (chi - chi_th).abs() < 3.0 * chi_err + 0.01 * chi_th,
+        "χ = {chi} ± {chi_err} vs {chi_th}"
+    );
+    assert!(
+        (lambda - lambda_th).abs() < 3.0 * lambda_err + 0.03,
+        "Λ = {lambda} ± {lambda_err} vs {lambda_th}"
+    );
+    assert!(num(&o, "heat_flux_spread") < 0.02 && num(&o, "pyy_spread") < 0.005);
+}
+
+#[test]
+#[ignore = "validation: ~30 s in release"]
+fn paper_point_case_ii() {
+    // As Case I, with the wall speed found by the energy balance. Model tolerances: χ 2%
+    // (linear Grad solution of uniform shear flow), Λ 0.05: the ansatz Λ(Ξ, χ_II) ignores the
+    // shear dependence of the diffusion coefficients, and at this shear rate (a* ≈ 1.44) DSMC
+    // finds Λ ≈ 0.25-0.26 against 0.215 (robust to halving cells and time step).
+    let o = run(&params(&input("II", 0.9, 0.9, 2.0, 15.0, 5.0, VALIDATION_RUN, "")));
+    let (chi, chi_err, chi_th) = (num(&o, "chi"), num(&o, "chi_err"), theory(&o, "chi"));
+    let (lambda, lambda_err, lambda_th) = (num(&o, "lambda"), num(&o, "lambda_err"), theory(&o, "lambda"));
+    assert!(
+        (chi - chi_th).abs() < 3.0 * chi_err + 0.02 * chi_th,
+        "χ = {chi} ± {chi_err} vs {chi_th}"
+    );
+    assert!(
+        (lambda - lambda_th).abs() < 3.0 * lambda_err + 0.05,
+        "Λ = {lambda} ± {lambda_err} vs {lambda_th}"
+    );
+    let imbalance = o.summary["energy_balance"]["relative_imbalance"].as_f64().unwrap();
+    assert!(imbalance.abs() < 0.02, "bulk energy balance off by {imbalance}");
+    let (a, a_th) = (num(&o, "a_star"), num(&o, "a_star_theory"));
+    assert!((a / a_th - 1.0).abs() < 0.05, "a* = {a} vs Grad {a_th}");
+    assert!(num(&o, "pxy_spread") < 0.01);
+}
