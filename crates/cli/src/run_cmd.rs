@@ -35,6 +35,7 @@ Optional tables (defaults in brackets):
             forcing_memory [100 steps: running average behind the Case I noise]
   [output]  bins [4 per mean free path]  bulk_exclusion [2 local mean free paths at each wall]
             blocks [10: sampling blocks per replica, for the error bars]
+            sample_every [4: time steps between samples of the moments]
 
 Writes DIR/profiles.csv (one row per bin, # header lines with the input, seed, version and
 units) and DIR/summary.json (chi, lambda with errors, the theory's values, uniformity checks,

@@ -104,6 +104,9 @@ pub struct OutputConfig {
     pub bulk_exclusion: Option<f64>,
     /// Sampling blocks for the statistical errors; default 10.
     pub blocks: Option<u32>,
+    /// Moments are sampled every this many time steps (fluxes through the planes and the
+    /// collisional and forcing energies are counted at every step); default 4.
+    pub sample_every: Option<u32>,
 }
 
 /// A TOML input that could not be read, with its position.

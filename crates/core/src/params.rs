@@ -103,6 +103,7 @@ pub struct OutputSettings {
     pub bins: usize,
     pub bulk_exclusion: f64,
     pub blocks: usize,
+    pub sample_every: usize,
 }
 
 /// Everything a run needs, validated.
@@ -311,10 +312,17 @@ fn output_settings(config: &Config, h: f64) -> Result<OutputSettings, ParameterE
     )?;
     let bulk_exclusion = within("output.bulk_exclusion", o.bulk_exclusion.unwrap_or(2.0), 0.0, 1e3)?;
     let blocks = count("output.blocks", u64::from(o.blocks.unwrap_or(10)), 2, 10_000)?;
+    let sample_every = count(
+        "output.sample_every",
+        u64::from(o.sample_every.unwrap_or(4)),
+        1,
+        1_000_000,
+    )?;
     Ok(OutputSettings {
         bins,
         bulk_exclusion,
         blocks,
+        sample_every,
     })
 }
 

@@ -83,6 +83,26 @@ impl Species {
     }
 }
 
+impl Species {
+    /// Store the particles in cell order (after [`Species::sort`]), so that the random pair
+    /// picks of the collision step stay within a small stretch of memory. Positions drift by
+    /// less than a cell per step, so this pays even when done every few steps.
+    fn reorder(&mut self) {
+        let y: Vec<f64> = self.order.iter().map(|&i| self.y[i as usize]).collect();
+        let v: Vec<[f64; 3]> = self.order.iter().map(|&i| self.v[i as usize]).collect();
+        let cell: Vec<u32> = self.order.iter().map(|&i| self.cell[i as usize]).collect();
+        self.y = y;
+        self.v = v;
+        self.cell = cell;
+        for (k, o) in self.order.iter_mut().enumerate() {
+            *o = k as u32;
+        }
+    }
+}
+
+/// Steps between two reorderings of the particle arrays by cell.
+const REORDER_EVERY: u64 = 16;
+
 /// Running averages behind the Case I forcing.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 struct Forcing {
@@ -112,6 +132,8 @@ pub struct Dsmc {
     h: f64,
     cells: usize,
     dt: f64,
+    /// Moments are sampled every this many steps.
+    sample_every: u64,
     alpha: f64,
     /// M(1+α0): the impurity's velocity change per unit impact vector.
     tracer_kick: f64,
@@ -156,6 +178,7 @@ impl Dsmc {
             h,
             cells,
             dt: params.dsmc.time_step,
+            sample_every: params.output.sample_every as u64,
             alpha: m.alpha,
             tracer_kick: m.mass_fraction_gas() * (1.0 + m.alpha0),
             cross_section: m.cross_section_factor(),
@@ -287,13 +310,20 @@ impl Dsmc {
         fly::<false>(&mut self.impurities, &flight, &mut self.rng, None, weight);
         self.gas.sort(self.cells);
         self.impurities.sort(self.cells);
+        if self.steps % REORDER_EVERY == 0 {
+            self.gas.reorder();
+            self.impurities.reorder();
+        }
         self.collide_gas(block.as_deref_mut(), weight);
         self.collide_impurities();
         if self.forcing.is_some() {
             self.force(block.as_deref_mut(), weight);
         }
         if let Some(b) = block {
-            self.sample(b);
+            b.time += self.dt;
+            if self.steps % self.sample_every == 0 {
+                self.sample(b);
+            }
         }
         self.time += self.dt;
         self.steps += 1;
@@ -419,7 +449,6 @@ impl Dsmc {
         }
         block.gas_particle_snapshots += self.gas.len() as f64;
         block.impurity_particle_snapshots += self.impurities.len() as f64;
-        block.time += self.dt;
     }
 }
 
