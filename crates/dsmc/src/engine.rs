@@ -310,7 +310,7 @@ impl Dsmc {
         fly::<false>(&mut self.impurities, &flight, &mut self.rng, None, weight);
         self.gas.sort(self.cells);
         self.impurities.sort(self.cells);
-        if self.steps % REORDER_EVERY == 0 {
+        if self.steps.is_multiple_of(REORDER_EVERY) {
             self.gas.reorder();
             self.impurities.reorder();
         }
@@ -321,7 +321,7 @@ impl Dsmc {
         }
         if let Some(b) = block {
             b.time += self.dt;
-            if self.steps % self.sample_every == 0 {
+            if self.steps.is_multiple_of(self.sample_every) {
                 self.sample(b);
             }
         }
