@@ -18,6 +18,28 @@ pub enum BenchCommand {
     /// paths, T+/T- = 5, 150 cells, time step 1/20 of the mean free time, no impurities, no
     /// sampling while timed. Reports particle steps and collisions per second.
     Dsmc(DsmcBenchArgs),
+    /// Event-driven MD on one core: an elastic periodic cube of hard spheres at packing
+    /// fraction phi. Reports events and collisions per second.
+    Md(MdBenchArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct MdBenchArgs {
+    /// Packing fractions (a list measures several).
+    #[arg(long, default_value = "0.0071", value_delimiter = ',')]
+    pub phi: Vec<f64>,
+    /// Particles; a list (10000,100000,1000000) measures the growth of the cost with N.
+    #[arg(long, default_value = "100000", value_delimiter = ',')]
+    pub particles: Vec<u64>,
+    /// Minimum timed seconds per point.
+    #[arg(long, default_value_t = 3.0)]
+    pub seconds: f64,
+    /// Mean particles per cell (the engine's default is 1).
+    #[arg(long, default_value_t = 1.0)]
+    pub cell_occupancy: f64,
+    /// Output format (table or json).
+    #[arg(long, value_enum, default_value = "table")]
+    pub format: Format,
 }
 
 #[derive(Debug, Args)]
@@ -44,6 +66,7 @@ pub fn run(cmd: &BenchCommand) -> Result<()> {
     match cmd {
         BenchCommand::Theory(args) => theory(args.format),
         BenchCommand::Dsmc(args) => dsmc(args),
+        BenchCommand::Md(args) => md(args),
     }
 }
 
@@ -244,6 +267,89 @@ fn dsmc(args: &DsmcBenchArgs) -> Result<()> {
         &mut std::io::stdout().lock(),
         Format::Table,
         "granseg bench dsmc",
+        "per second of one core",
+    )?;
+    Ok(())
+}
+
+fn md(args: &MdBenchArgs) -> Result<()> {
+    use granseg_md::{Boundary, Md, MdSetup};
+    let mut rows = Vec::new();
+    for &phi in &args.phi {
+        if !(phi > 0.0 && phi <= 0.45) {
+            return Err(crate::UsageError(format!("--phi = {phi} is outside the allowed range (0, 0.45]")).into());
+        }
+        for &n in &args.particles {
+            let mut md = Md::new(MdSetup {
+                dim: granseg_theory::Dim::Three,
+                gas: n as usize,
+                impurities: 0,
+                phi,
+                height: None,
+                boundary: Boundary::Periodic,
+                alpha: 1.0,
+                alpha0: 1.0,
+                mu: 1.0,
+                omega: 1.0,
+                impurity_alpha: None,
+                tc: 0.0,
+                cell_occupancy: args.cell_occupancy,
+                kicks: None,
+                mean_free_path: 1.0,
+                sample_interval: f64::INFINITY,
+                seed: 1,
+                stream: 0,
+            })
+            .map_err(|e| crate::UsageError(e.to_string()))?;
+            // One collision per particle to forget the random initial placement.
+            while md.collisions() < n / 2 {
+                let t = md.time() + 1.0;
+                md.advance_to(t, None);
+            }
+            let (c0, e0) = (md.collisions(), md.events());
+            let start = Instant::now();
+            while start.elapsed().as_secs_f64() < args.seconds {
+                let t = md.time() + 0.2;
+                md.advance_to(t, None);
+            }
+            let seconds = start.elapsed().as_secs_f64();
+            let (c, e) = ((md.collisions() - c0) as f64, (md.events() - e0) as f64);
+            rows.push((phi, n, e / seconds, c / seconds, e / c));
+        }
+    }
+    if args.format == Format::Json {
+        let results: Vec<serde_json::Value> = rows
+            .iter()
+            .map(|&(phi, n, es, cs, per)| {
+                serde_json::json!({"phi": phi, "particles": n, "events_per_second": es,
+                    "collisions_per_second": cs, "events_per_collision": per})
+            })
+            .collect();
+        let out = if results.len() == 1 {
+            results[0].clone()
+        } else {
+            serde_json::Value::from(results)
+        };
+        println!("{}", serde_json::to_string_pretty(&out)?);
+        return Ok(());
+    }
+    let mut t = Table::new(
+        "granseg event-driven MD benchmark, elastic periodic cube, one core",
+        vec![
+            "phi",
+            "particles",
+            "events_per_second",
+            "collisions_per_second",
+            "events_per_collision",
+        ],
+    );
+    for (phi, n, es, cs, per) in rows {
+        t.push(vec![phi.into(), Cell::Int(n as i64), es.into(), cs.into(), per.into()]);
+    }
+    t.write(
+        &mut std::io::stdout().lock(),
+        Format::Table,
+        "granseg bench md",
         "per second of one core",
     )?;
     Ok(())

@@ -14,7 +14,7 @@ use std::time::Instant;
 pub const RUN_HELP: &str = "\
 The input is a TOML file; unknown keys are errors. Required keys and their meaning:
 
-  engine = \"dsmc\"          the solver (the event-driven MD engine is not built yet)
+  engine = \"dsmc\"          the solver: \"dsmc\" or \"md\" (event-driven molecular dynamics)
   dim = 3                  2 (disks) or 3 (spheres); default 3
   case = \"I\"               \"I\" white noise, \"II\" boundary shear, \"none\" walls only
   seed = 1                 random seed; default 1. Same input and seed, same numbers
@@ -33,6 +33,11 @@ Optional tables (defaults in brackets):
   [dsmc]    impurities [particles/2]  cells [10 per mean free path]
             time_step [0.05 mean free times at the mean density and T-]
             forcing_memory [100 steps: running average behind the Case I noise]
+  [md]      phi [0.0071 packing fraction]  impurities [2% of particles]
+            impurity_alpha [none: impurities pass through each other]
+            tc [1e-5 mean free times: TC model against inelastic collapse]
+            cell_occupancy [1 particle per cell]  kick_interval [0.1 mean free times, Case I]
+            sample_interval [0.2 mean free times]
   [output]  bins [4 per mean free path]  bulk_exclusion [2 local mean free paths at each wall]
             blocks [10: sampling blocks per replica, for the error bars]
             sample_every [4: time steps between samples of the moments]
@@ -130,14 +135,15 @@ pub fn run(args: &RunArgs) -> Result<()> {
         }
         rayon::ThreadPoolBuilder::new().num_threads(t).build_global().ok();
     }
+    let prepared = granseg_sim::Run::new(&params).map_err(|e| UsageError(format!("{}: {e}", args.input.display())))?;
     std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
     let reporter = Reporter::new(args.quiet);
     if !args.quiet {
-        for line in params.config.to_toml().lines() {
+        for line in params.config.to_toml().lines().filter(|l| !l.trim().is_empty()) {
             reporter.message(&format!("input: {line}"));
         }
     }
-    let outcome = granseg_sim::run(&params, &reporter)?;
+    let outcome = prepared.execute(&reporter)?;
     if let Some(bar) = &reporter.bar {
         bar.finish_and_clear();
     }
@@ -175,10 +181,13 @@ fn print_summary(s: &serde_json::Value, out: &Path) {
         num("pyy_spread")
     );
     println!("walls   U+ = {:.5}  U- = {:.5}", num("u_plus"), num("u_minus"));
+    let (rate, unit) = match s["engine"].as_str() {
+        Some("md") => (num("events_per_second"), "events/s"),
+        _ => (num("particle_steps_per_second"), "particle steps/s"),
+    };
     println!(
-        "loop    {:.2} s, {:.3e} particle steps/s, {:.3e} collisions/s",
+        "loop    {:.2} s, {rate:.3e} {unit}, {:.3e} collisions/s",
         num("wall_seconds"),
-        num("particle_steps_per_second"),
         num("collisions_per_second")
     );
     println!("wrote   {}/profiles.csv, {}/summary.json", out.display(), out.display());

@@ -107,7 +107,11 @@ const BAD: [(&str, &str, &str); 9] = [
         "case = \"III\"",
         "case = \"III\" is outside the allowed range: \"I\", \"II\" or \"none\"",
     ),
-    ("engine = \"dsmc\"", "engine = \"md\"", "engine = \"md\""),
+    (
+        "engine = \"dsmc\"",
+        "engine = \"lammps\"",
+        "engine = \"lammps\" is outside the allowed range: \"dsmc\" or \"md\"",
+    ),
     (
         "t_ratio = 3.0",
         "t_ratio = 3.0\nu_plus = 1.0\nu_minus = -1.0",
@@ -137,6 +141,64 @@ fn bad_input_is_one_line_exit_two_and_writes_nothing() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("missing.toml"));
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn md_inputs_that_cannot_be_built_are_bad_input() {
+    let dir = scratch("md-bad");
+    let cases = [
+        ("[md]\nphi = 0.45\n", "could place only"),
+        ("[md]\nphi = 0.9\n", "md.phi = 0.9 is outside the allowed range"),
+    ];
+    for (table, expected) in cases {
+        let text = TINY.replace("engine = \"dsmc\"", "engine = \"md\"") + table;
+        let input = dir.join("in.toml");
+        std::fs::write(&input, text).unwrap();
+        let out = dir.join("out");
+        let o = granseg(&["run", input.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{stderr}");
+        assert!(stderr.contains(expected), "{stderr}");
+        assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+        assert!(!out.exists());
+    }
+    // h so large for so few particles that the box is narrower than three cells.
+    let text = TINY
+        .replace("engine = \"dsmc\"", "engine = \"md\"")
+        .replace("h = 10.0", "h = 2000.0");
+    let input = dir.join("in.toml");
+    std::fs::write(&input, text).unwrap();
+    let o = granseg(&[
+        "run",
+        input.to_str().unwrap(),
+        "--out",
+        dir.join("out").to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("below the") && stderr.contains("three cells"),
+        "{stderr}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn bench_md_reports_throughput() {
+    let o = granseg(&[
+        "bench",
+        "md",
+        "--particles",
+        "2000",
+        "--seconds",
+        "0.05",
+        "--format",
+        "json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["events_per_second"].as_f64().unwrap() > 0.0);
+    assert!(v["collisions_per_second"].as_f64().unwrap() > 0.0);
 }
 
 #[test]

@@ -24,6 +24,8 @@ pub struct Config {
     #[serde(default)]
     pub dsmc: DsmcConfig,
     #[serde(default)]
+    pub md: MdConfig,
+    #[serde(default)]
     pub output: OutputConfig,
 }
 
@@ -93,6 +95,26 @@ pub struct DsmcConfig {
     /// Memory of the Case I forcing's running average of the local collisional loss, in
     /// time steps; default 100.
     pub forcing_memory: Option<u32>,
+}
+
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MdConfig {
+    /// Packing fraction of the gas; default 0.0071 (VGK14 sec. IV).
+    pub phi: Option<f64>,
+    /// Impurities per replica; default 2% of the gas particles (at least 1).
+    pub impurities: Option<u64>,
+    /// Restitution of impurity–impurity collisions; default: they pass through each other.
+    pub impurity_alpha: Option<f64>,
+    /// TC model: a collision within this time (mean free times) of a particle's previous one
+    /// is elastic; default 1e-5.
+    pub tc: Option<f64>,
+    /// Mean number of particles per cell; default 1.
+    pub cell_occupancy: Option<f64>,
+    /// Case I: time between white-noise kicks, in mean free times; default 0.1.
+    pub kick_interval: Option<f64>,
+    /// Time between samples of the moments, in mean free times; default 0.2.
+    pub sample_interval: Option<f64>,
 }
 
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -173,6 +195,7 @@ sample = 1000
         assert_eq!(c.dim, 3);
         assert_eq!(c.seed, 1);
         assert_eq!(c.dsmc, DsmcConfig::default());
+        assert_eq!(c.md, MdConfig::default());
         let again = Config::from_toml(&c.to_toml()).unwrap();
         assert_eq!(again, c);
     }

@@ -12,10 +12,12 @@ pub mod analysis;
 pub mod config;
 pub mod output;
 pub mod params;
+pub mod replica;
 pub mod sampler;
 
 pub use config::Config;
 pub use params::{Engine, FlowCase, ParameterError, Parameters, WallSpeeds};
+pub use replica::Replica;
 pub use sampler::{Block, Geometry};
 
 /// The units statement written into every output file.

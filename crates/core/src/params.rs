@@ -38,6 +38,18 @@ fn bad(key: &str, value: impl fmt::Display, allowed: &str) -> ParameterError {
 pub enum Engine {
     /// Direct simulation Monte Carlo of the Boltzmann + Boltzmann–Lorentz equations.
     Dsmc,
+    /// Event-driven molecular dynamics of inelastic hard spheres or disks.
+    Md,
+}
+
+impl Engine {
+    /// "dsmc" or "md".
+    pub fn name(self) -> &'static str {
+        match self {
+            Engine::Dsmc => "dsmc",
+            Engine::Md => "md",
+        }
+    }
 }
 
 /// Which steady state is driven.
@@ -97,6 +109,34 @@ pub struct DsmcSettings {
     pub forcing_memory: usize,
 }
 
+/// MD settings, all validated; times in mean free times τ̄ = λ̄/√(8T−/(πm)).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MdSettings {
+    pub phi: f64,
+    pub impurities: usize,
+    pub impurity_alpha: Option<f64>,
+    pub tc: f64,
+    pub cell_occupancy: f64,
+    pub kick_interval: f64,
+    pub sample_interval: f64,
+}
+
+impl MdSettings {
+    /// λ̄ in units of σ: 1/(√2 π n σ²) (d = 3) or 1/(2√2 n σ) (d = 2), n = φ/v_σ.
+    pub fn mean_free_path(&self, dim: Dim) -> f64 {
+        match dim {
+            Dim::Three => {
+                let n = self.phi / (std::f64::consts::PI / 6.0);
+                1.0 / (std::f64::consts::SQRT_2 * std::f64::consts::PI * n)
+            }
+            Dim::Two => {
+                let n = self.phi / (std::f64::consts::PI / 4.0);
+                1.0 / (2.0 * std::f64::consts::SQRT_2 * n)
+            }
+        }
+    }
+}
+
 /// Sampling and analysis settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OutputSettings {
@@ -123,6 +163,7 @@ pub struct Parameters {
     pub sample: f64,
     pub replicas: usize,
     pub dsmc: DsmcSettings,
+    pub md: MdSettings,
     pub output: OutputSettings,
     /// The input as given, echoed in output headers.
     pub config: Config,
@@ -170,8 +211,8 @@ impl Parameters {
     pub fn new(config: &Config) -> Result<Self, ParameterError> {
         let engine = match config.engine.as_str() {
             "dsmc" => Engine::Dsmc,
-            "md" => return Err(bad("engine", "\"md\"", "\"dsmc\" (the MD engine is not built yet)")),
-            other => return Err(bad("engine", format!("\"{other}\""), "\"dsmc\"")),
+            "md" => Engine::Md,
+            other => return Err(bad("engine", format!("\"{other}\""), "\"dsmc\" or \"md\"")),
         };
         let dim = match config.dim {
             2 => Dim::Two,
@@ -201,6 +242,7 @@ impl Parameters {
         within("run.sample", sample, 0.0, 1e7)?;
         let replicas = count("run.replicas", u64::from(config.run.replicas.unwrap_or(2)), 1, 1024)?;
         let dsmc = dsmc_settings(config, h, particles)?;
+        let md = md_settings(config, dim, particles)?;
         let output = output_settings(config, h)?;
         Ok(Parameters {
             engine,
@@ -215,6 +257,7 @@ impl Parameters {
             sample,
             replicas,
             dsmc,
+            md,
             output,
             config: config.clone(),
         })
@@ -299,6 +342,34 @@ fn dsmc_settings(config: &Config, h: f64, particles: usize) -> Result<DsmcSettin
         time_step: time_step_mft / mean_speed_cold(),
         time_step_mft,
         forcing_memory,
+    })
+}
+
+fn md_settings(config: &Config, dim: Dim, particles: usize) -> Result<MdSettings, ParameterError> {
+    let m = &config.md;
+    let max_phi = match dim {
+        Dim::Three => 0.45,
+        Dim::Two => 0.6,
+    };
+    let phi = within("md.phi", m.phi.unwrap_or(0.0071), 1e-6, max_phi)?;
+    let impurities = count(
+        "md.impurities",
+        m.impurities.unwrap_or((particles as u64 / 50).max(1)),
+        1,
+        100_000_000,
+    )?;
+    let impurity_alpha = m
+        .impurity_alpha
+        .map(|a| restitution("md.impurity_alpha", a))
+        .transpose()?;
+    Ok(MdSettings {
+        phi,
+        impurities,
+        impurity_alpha,
+        tc: within("md.tc", m.tc.unwrap_or(1e-5), 0.0, 1.0)?,
+        cell_occupancy: within("md.cell_occupancy", m.cell_occupancy.unwrap_or(1.0), 0.01, 100.0)?,
+        kick_interval: within("md.kick_interval", m.kick_interval.unwrap_or(0.1), 1e-4, 10.0)?,
+        sample_interval: within("md.sample_interval", m.sample_interval.unwrap_or(0.2), 1e-4, 100.0)?,
     })
 }
 
@@ -391,6 +462,10 @@ sample = 1000
             (Box::new(|c| c.dim = 4), "dim = 4"),
             (Box::new(|c| c.case = "III".into()), "case = \"III\""),
             (Box::new(|c| c.engine = "lammps".into()), "engine = \"lammps\""),
+            (
+                Box::new(|c| c.md.phi = Some(0.6)),
+                "md.phi = 0.6 is outside the allowed range: [0.000001, 0.45]",
+            ),
             (Box::new(|c| c.dsmc.time_step = Some(2.0)), "dsmc.time_step = 2"),
             (Box::new(|c| c.dsmc.cells = Some(20000)), "dsmc.cells = 20000"),
             (Box::new(|c| c.output.bins = Some(2)), "output.bins = 2"),

@@ -620,3 +620,30 @@ impl InitialProfile {
         sp
     }
 }
+
+impl granseg_core::Replica for Dsmc {
+    fn run_collisions(&mut self, per_particle: f64, block: Option<&mut Block>, counter: Option<&AtomicU64>) {
+        Dsmc::run_collisions(self, per_particle, block, counter);
+    }
+    fn set_wall_speeds(&mut self, u_plus: f64, u_minus: f64) {
+        Dsmc::set_wall_speeds(self, u_plus, u_minus);
+    }
+    fn wall_speeds(&self) -> (f64, f64) {
+        Dsmc::wall_speeds(self)
+    }
+    fn collisions(&self) -> u64 {
+        self.collisions
+    }
+    fn impurity_collisions(&self) -> u64 {
+        self.impurity_collisions
+    }
+    fn work(&self) -> f64 {
+        self.steps as f64 * (self.gas.len() + self.impurities.len()) as f64
+    }
+    fn time(&self) -> f64 {
+        self.time
+    }
+    fn extra(&self) -> Vec<(&'static str, f64)> {
+        vec![("steps", self.steps as f64)]
+    }
+}

@@ -7,4 +7,4 @@
 
 mod run;
 
-pub use run::{run, Observer, Outcome, RunError};
+pub use run::{run, Observer, Outcome, Run, RunError};

@@ -1,6 +1,7 @@
 use granseg_core::analysis::{self, merge, Analysis, AnalysisError, Context, EnergyBalance};
-use granseg_core::{Block, FlowCase, Geometry, Parameters, WallSpeeds};
+use granseg_core::{Block, Engine, FlowCase, Geometry, Parameters, Replica, WallSpeeds};
 use granseg_dsmc::Dsmc;
+use granseg_md::{Md, MdError};
 use granseg_theory::{cooling, GasShear};
 use rayon::prelude::*;
 use serde_json::{json, Value};
@@ -20,6 +21,9 @@ pub trait Observer: Sync {
 pub enum RunError {
     #[error("analysis: {0}")]
     Analysis(#[from] AnalysisError),
+    /// The MD system cannot be built from these parameters (a bad input).
+    #[error("{0}")]
+    Setup(#[from] MdError),
 }
 
 /// A finished run.
@@ -39,7 +43,7 @@ struct Round {
 
 struct Driver<'a> {
     params: &'a Parameters,
-    engines: Vec<Dsmc>,
+    engines: Vec<Box<dyn Replica>>,
     geometry: Geometry,
     ctx: Context,
     counter: &'a AtomicU64,
@@ -130,8 +134,40 @@ impl Driver<'_> {
     }
 }
 
+/// A run whose replicas are built and ready to start.
+pub struct Run<'a> {
+    params: &'a Parameters,
+    engines: Vec<Box<dyn Replica>>,
+}
+
+impl<'a> Run<'a> {
+    /// Build every replica (replica r uses random stream r of the seed). Fails only for an MD
+    /// system that cannot be set up (φ too high to place the particles, box too small).
+    pub fn new(params: &'a Parameters) -> Result<Self, RunError> {
+        let engines = (0..params.replicas)
+            .into_par_iter()
+            .map(|r| -> Result<Box<dyn Replica>, RunError> {
+                Ok(match params.engine {
+                    Engine::Dsmc => Box::new(Dsmc::new(params, r)),
+                    Engine::Md => Box::new(Md::from_params(params, r)?),
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Run { params, engines })
+    }
+
+    /// Warm up, sample, analyse.
+    pub fn execute(self, observer: &dyn Observer) -> Result<Outcome, RunError> {
+        execute(self.params, self.engines, observer)
+    }
+}
+
 /// Run `params` to the end and analyse it.
 pub fn run(params: &Parameters, observer: &dyn Observer) -> Result<Outcome, RunError> {
+    Run::new(params)?.execute(observer)
+}
+
+fn execute(params: &Parameters, engines: Vec<Box<dyn Replica>>, observer: &dyn Observer) -> Result<Outcome, RunError> {
     let start = Instant::now();
     let geometry = Geometry {
         h: params.h,
@@ -142,10 +178,6 @@ pub fn run(params: &Parameters, observer: &dyn Observer) -> Result<Outcome, RunE
         mu: params.mechanics.mu,
         bulk_exclusion: params.output.bulk_exclusion,
     };
-    let engines: Vec<Dsmc> = (0..params.replicas)
-        .into_par_iter()
-        .map(|r| Dsmc::new(params, r))
-        .collect();
     let counter = AtomicU64::new(0);
     let mut driver = Driver {
         params,
@@ -219,10 +251,24 @@ fn summary(
             "lambda_at_measured_chi": a.chi.is_finite().then(|| granseg_theory::lambda_at(m, a.chi)),
         }))
     });
-    let collisions: u64 = driver.engines.iter().map(Dsmc::collisions).sum();
-    let impurity_collisions: u64 = driver.engines.iter().map(Dsmc::impurity_collisions).sum();
-    let steps: u64 = driver.engines.iter().map(Dsmc::steps).sum();
-    let particle_steps = steps as f64 * (params.particles + params.dsmc.impurities) as f64;
+    let collisions: u64 = driver.engines.iter().map(|e| e.collisions()).sum();
+    let impurity_collisions: u64 = driver.engines.iter().map(|e| e.impurity_collisions()).sum();
+    let work: f64 = driver.engines.iter().map(|e| e.work()).sum();
+    let mut extra = serde_json::Map::new();
+    for e in &driver.engines {
+        for (k, v) in e.extra() {
+            let entry = extra.entry(k).or_insert(json!(0.0));
+            if k.starts_with("box_") || k.starts_with("cells_") {
+                *entry = json!(v);
+            } else {
+                *entry = json!(entry.as_f64().unwrap_or(0.0) + v);
+            }
+        }
+    }
+    let (work_name, rate_name) = match params.engine {
+        Engine::Dsmc => ("particle_steps", "particle_steps_per_second"),
+        Engine::Md => ("events", "events_per_second"),
+    };
     let (u_plus, u_minus) = driver.engines[0].wall_speeds();
     let energy_balance = (params.case == FlowCase::II).then(|| {
         let whole = analysis::energy_balance(merged, &driver.ctx, &a.bulk);
@@ -242,9 +288,9 @@ fn summary(
                 "imbalance_err": r.error})).collect::<Vec<_>>(),
         })
     });
-    json!({
+    let mut summary = json!({
         "granseg_version": env!("CARGO_PKG_VERSION"),
-        "engine": "dsmc",
+        "engine": params.engine.name(),
         "case": params.case.name(),
         "dim": m.dim.get(),
         "seed": params.seed,
@@ -278,7 +324,7 @@ fn summary(
         "u_plus": u_plus,
         "u_minus": u_minus,
         "particles": params.particles,
-        "impurities": params.dsmc.impurities,
+        "impurities": match params.engine { Engine::Dsmc => params.dsmc.impurities, Engine::Md => params.md.impurities },
         "replicas": params.replicas,
         "cells": params.dsmc.cells,
         "time_step": params.dsmc.time_step,
@@ -286,9 +332,16 @@ fn summary(
         "simulated_time": driver.engines[0].time(),
         "collisions": collisions,
         "impurity_collisions": impurity_collisions,
-        "particle_steps": particle_steps,
         "wall_seconds": wall_seconds,
-        "particle_steps_per_second": particle_steps / wall_seconds,
         "collisions_per_second": collisions as f64 / wall_seconds,
-    })
+        "engine_counters": extra,
+    });
+    summary[work_name] = json!(work);
+    summary[rate_name] = json!(work / wall_seconds);
+    if params.engine == Engine::Md {
+        summary["packing_fraction"] = json!(params.md.phi);
+        // The MD runs do work in events; give the DSMC-named key too, for uniform tables.
+        summary["particle_steps_per_second"] = Value::Null;
+    }
+    summary
 }

@@ -17,8 +17,10 @@ fn elastic_fourier_flow() {
     // Near the Navier–Stokes regime (h = 30 mean free paths, T+/T− = 2: local Knudsen number
     // λ∂ln T/∂y ≈ 0.03), away from the Knudsen layers (5 local mean free paths). There
     // q_y = −κ0 √T ∂T/∂y = −(2/3) κ0 ∂(T^{3/2})/∂y with κ0 the Chapman–Enskog value. The
-    // statistical error of κ0 here is ~0.5% (block estimates); the DSMC discretisation error
-    // (cells of 0.1 λ̄, Δt = τ/20) is below 1%; the tolerance is the 3%.
+    // statistical error of κ0 here is ~1% (three seeds: 0.995, 0.994, 0.992); the DSMC
+    // discretisation error (cells of 0.1 λ̄, Δt = τ/20) is below 1%; the tolerance is the
+    // issue's 3%. It needs ~100 particles per cell: at ~30 per cell DSMC's correlations
+    // lower κ0 by ~3.5% (0.963, 0.985, 0.947 for three seeds).
     let p = params(&input(
         "none",
         1.0,
@@ -26,7 +28,7 @@ fn elastic_fourier_flow() {
         1.0,
         30.0,
         2.0,
-        "particles = 10000\nwarmup = 400\nsample = 400",
+        "particles = 30000\nwarmup = 400\nsample = 400",
         "[output]\nbulk_exclusion = 5.0",
     ));
     let o = run(&p);
@@ -169,4 +171,70 @@ fn paper_point_case_ii() {
     let (a, a_th) = (num(&o, "a_star"), num(&o, "a_star_theory"));
     assert!((a / a_th - 1.0).abs() < 0.05, "a* = {a} vs Grad {a_th}");
     assert!(num(&o, "pxy_spread") < 0.01);
+}
+
+#[test]
+fn md_elastic_fourier_flow() {
+    // Event-driven MD between thermal walls at the paper's conditions (φ = 0.0071, h = 15,
+    // T+/T− = 5): T^{3/2} linear in the bulk and the exact kinetic heat flux uniform (the
+    // collisional transfer of heat, ~2% of the total at this density, is not counted; it is
+    // nearly uniform too). 30 bins keep the statistical scatter of T per bin (~0.3%) well below
+    // the 1% allowed for the rms deviation from a line; the bulk starts 3 local mean free paths
+    // from the walls (at 2, the cold Knudsen layer bends the first bulk bin by ~4%).
+    let p = params(&input(
+        "none",
+        1.0,
+        1.0,
+        1.0,
+        15.0,
+        5.0,
+        "particles = 4000\nwarmup = 60\nsample = 120",
+        "[md]\nimpurities = 400\n[output]\nbins = 30\nbulk_exclusion = 3.0",
+    ));
+    let mut p = p;
+    p.engine = granseg_core::Engine::Md;
+    let o = run(&p);
+    assert_eq!(o.summary["engine"], "md");
+    assert!(
+        num(&o, "t32_residual") < 0.01,
+        "T^(3/2) not linear: {}",
+        num(&o, "t32_residual")
+    );
+    assert!(
+        num(&o, "heat_flux_spread") < 0.03,
+        "q_y not uniform: {}",
+        num(&o, "heat_flux_spread")
+    );
+    assert!(num(&o, "heat_flux") < 0.0, "heat flows from the hot top wall down");
+}
+
+#[test]
+#[ignore = "validation: ~2 min in release"]
+fn md_agrees_with_dsmc_in_case_i() {
+    // φ = 0.0071, α = α0 = 0.9, μ = 2: MD (no molecular chaos assumed) against DSMC of the
+    // Boltzmann equations; χ and Λ within 3 combined standard errors.
+    let run_text = "particles = 10000\nwarmup = 100\nsample = 400";
+    let md = {
+        let mut p = params(&input(
+            "I",
+            0.9,
+            0.9,
+            2.0,
+            15.0,
+            5.0,
+            run_text,
+            "[md]\nimpurities = 1000",
+        ));
+        p.engine = granseg_core::Engine::Md;
+        run(&p)
+    };
+    let dsmc = run(&params(&input("I", 0.9, 0.9, 2.0, 15.0, 5.0, run_text, "")));
+    for key in ["chi", "lambda"] {
+        let (a, b) = (num(&md, key), num(&dsmc, key));
+        let err = (num(&md, &format!("{key}_err")).powi(2) + num(&dsmc, &format!("{key}_err")).powi(2)).sqrt();
+        assert!(
+            (a - b).abs() < 3.0 * err,
+            "{key}: MD {a} vs DSMC {b} (combined error {err})"
+        );
+    }
 }

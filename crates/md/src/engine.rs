@@ -1,0 +1,1185 @@
+//! The event-driven engine.
+//!
+//! Every particle carries one predicted event: a collision with a partner (valid while the
+//! partner's velocity-change counter is unchanged: lazy invalidation), a crossing of its cell's
+//! boundary, or (slab) a wall collision. The earliest of all is popped from the heap and
+//! processed; the particles whose velocity changed are predicted again against the 3^d cells
+//! around them. Particles are advanced lazily: each stores the time of its position.
+//!
+//! Cells: the box is cut into cells at least as wide as the largest contact distance, and wide
+//! enough to hold about `cell_occupancy` particles on average (default 1): in a dilute gas
+//! (φ = 0.0071, λ̄ ≈ 17σ) cells of one diameter would make nearly every event a cell crossing;
+//! cells of n^{−1/3} ≈ 4σ cut the crossings per collision to a few while a prediction still
+//! looks at only ~27 particles.
+//!
+//! Units inside the engine: σ = m = 1, T− = 1; the sampler gets positions and times in mean
+//! free paths λ̄ (as the DSMC engine gives them).
+
+use crate::heap::EventHeap;
+use granseg_core::Block;
+use granseg_theory::Dim;
+use rand::SeedableRng;
+use rand_distr::{Distribution, StandardNormal};
+use rand_xoshiro::Xoshiro256PlusPlus;
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+type Rng = Xoshiro256PlusPlus;
+
+/// Events per particle between two renumberings of the particles in cell order.
+const REORDER_EVERY: u64 = 4;
+const NONE: u32 = u32::MAX;
+
+/// A thermal wall: temperature (units of T−) and speed along x.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Wall {
+    pub temperature: f64,
+    pub speed: f64,
+}
+
+/// What bounds the box along y.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum Boundary {
+    /// Thermal walls at y = −h/2 (bottom) and +h/2 (top).
+    Walls { bottom: Wall, top: Wall },
+    /// Periodic along y as well.
+    Periodic,
+}
+
+/// Case I kicks: every `interval` (σ/√(T−/m) units) each particle gets a Gaussian velocity
+/// change of variance s² per component, s² = 2L̄/(d N̄) from running averages (memory
+/// `memory` kicks) of the gas energy lost and of the gas count in its y slab.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Kicks {
+    pub interval: f64,
+    pub memory: f64,
+}
+
+/// Everything that defines a system.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MdSetup {
+    pub dim: Dim,
+    pub gas: usize,
+    pub impurities: usize,
+    /// Packing fraction of the gas.
+    pub phi: f64,
+    /// Box height along y in σ (for periodic boxes: None, a cube).
+    pub height: Option<f64>,
+    pub boundary: Boundary,
+    pub alpha: f64,
+    pub alpha0: f64,
+    pub mu: f64,
+    pub omega: f64,
+    /// Restitution of impurity–impurity collisions; None: they pass through each other.
+    pub impurity_alpha: Option<f64>,
+    /// TC model: a collision within `tc` of either particle's previous one is elastic.
+    pub tc: f64,
+    /// Target mean number of particles per cell.
+    pub cell_occupancy: f64,
+    pub kicks: Option<Kicks>,
+    /// Mean free path λ̄ in σ (lengths and times are given to the sampler in λ̄).
+    pub mean_free_path: f64,
+    /// Interval between samples of the moments, σ/√(T−/m) units.
+    pub sample_interval: f64,
+    pub seed: u64,
+    pub stream: usize,
+}
+
+/// Why a system cannot be built.
+#[derive(Debug, Clone, PartialEq)]
+pub enum MdError {
+    /// Random insertion found no room: φ too high.
+    Placement { phi: f64, placed: usize, wanted: usize },
+    /// The box is too small for three cells along a periodic axis.
+    BoxTooSmall {
+        axis: &'static str,
+        length: f64,
+        needed: f64,
+    },
+}
+
+impl fmt::Display for MdError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            MdError::Placement { phi, placed, wanted } => write!(
+                f,
+                "md.phi = {phi} is outside the allowed range: could place only {placed} of {wanted} \
+                 non-overlapping particles at random (lower md.phi)"
+            ),
+            MdError::BoxTooSmall { axis, length, needed } => write!(
+                f,
+                "the box is {length:.3} sigma along {axis}, below the {needed:.3} sigma of three cells: \
+                 raise run.particles or lower geometry.h"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for MdError {}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+enum Event {
+    None,
+    Collision { partner: u32, count: u32 },
+    Cross { axis: u8, up: bool },
+    Wall { top: bool },
+}
+
+/// Per-kind constants (0 = gas, 1 = impurity).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
+struct Kind {
+    mass: f64,
+    radius: f64,
+}
+
+/// One particle: position (at its own time `t`), velocity, velocity-change counter and kind
+/// (0 = gas, 1 = impurity), in one cache line.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+struct Particle {
+    r: [f64; 3],
+    t: f64,
+    v: [f64; 3],
+    count: u32,
+    kind: u8,
+}
+
+/// The state of one MD replica (serialisable, RNG included).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Md {
+    setup: MdSetup,
+    kinds: [Kind; 2],
+    /// Box lengths; along y the box spans [−L_y/2, L_y/2], along x and z [0, L).
+    length: [f64; 3],
+    cells: [usize; 3],
+    width: [f64; 3],
+    p: Vec<Particle>,
+    last: Vec<f64>,
+    cell: Vec<u32>,
+    head: Vec<u32>,
+    next: Vec<u32>,
+    prev: Vec<u32>,
+    event: Vec<Event>,
+    /// Best predicted collision of each particle: (time, partner, partner's count then).
+    coll: Vec<(f64, u32, u32)>,
+    /// The 3^d cells around each cell (NONE beyond a wall), in the order
+    /// ((dz+1)·3 + (dy+1))·3 + (dx+1).
+    neighbours: Vec<u32>,
+    heap: EventHeap,
+    now: f64,
+    rng: Rng,
+    collisions: u64,
+    impurity_collisions: u64,
+    tc_collisions: u64,
+    events: u64,
+    /// Σ over collisions of r_ij·Δp_i (collision virial), for the pressure.
+    virial: f64,
+    next_sample: f64,
+    next_kick: f64,
+    kick_loss: Vec<f64>,
+    kick_count: Vec<f64>,
+    pending_loss: Vec<f64>,
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+fn normal(rng: &mut Rng) -> f64 {
+    StandardNormal.sample(rng)
+}
+
+fn uniform(rng: &mut Rng) -> f64 {
+    use rand::Rng as _;
+    (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
+impl Md {
+    /// Place the particles at random without overlap, Maxwellian velocities at T = 1 (or the
+    /// mean wall temperature for slabs), and predict every event.
+    pub fn new(setup: MdSetup) -> Result<Self, MdError> {
+        let d = setup.dim.get() as usize;
+        let unit_volume = match setup.dim {
+            Dim::Three => std::f64::consts::PI / 6.0,
+            Dim::Two => std::f64::consts::PI / 4.0,
+        };
+        let volume = setup.gas as f64 * unit_volume / setup.phi;
+        let length = match setup.height {
+            Some(h) => {
+                let side = if d == 3 { (volume / h).sqrt() } else { volume / h };
+                [side, h, if d == 3 { side } else { 0.0 }]
+            }
+            None => {
+                let side = volume.powf(1.0 / d as f64);
+                [side, side, if d == 3 { side } else { 0.0 }]
+            }
+        };
+        let kinds = [
+            Kind { mass: 1.0, radius: 0.5 },
+            Kind {
+                mass: setup.mu,
+                radius: 0.5 * setup.omega,
+            },
+        ];
+        let contact = if setup.impurity_alpha.is_some() {
+            1f64.max(setup.omega)
+        } else {
+            1f64.max(0.5 * (1.0 + setup.omega))
+        };
+        let density = (setup.gas + setup.impurities) as f64 / volume;
+        let target = (setup.cell_occupancy / density).powf(1.0 / d as f64).max(contact);
+        let mut cells = [1usize; 3];
+        let mut width = [1.0; 3];
+        let periodic_y = setup.boundary == Boundary::Periodic;
+        for k in 0..d {
+            cells[k] = ((length[k] / target).floor() as usize).max(1);
+            let periodic = k != 1 || periodic_y;
+            if periodic && cells[k] < 3 {
+                return Err(MdError::BoxTooSmall {
+                    axis: ["x", "y", "z"][k],
+                    length: length[k],
+                    needed: 3.0 * contact,
+                });
+            }
+            width[k] = length[k] / cells[k] as f64;
+        }
+        let n = setup.gas + setup.impurities;
+        let total_cells = cells[0] * cells[1] * cells[2];
+        let mut rng = Rng::seed_from_u64(setup.seed);
+        for _ in 0..setup.stream {
+            rng.long_jump();
+        }
+        let mut md = Md {
+            kinds,
+            length,
+            cells,
+            width,
+            p: Vec::with_capacity(n),
+            last: vec![f64::NEG_INFINITY; n],
+            cell: Vec::with_capacity(n),
+            head: vec![NONE; total_cells],
+            next: vec![NONE; n],
+            prev: vec![NONE; n],
+            event: vec![Event::None; n],
+            coll: vec![(f64::INFINITY, NONE, 0); n],
+            neighbours: Vec::new(),
+            heap: EventHeap::new(n),
+            now: 0.0,
+            rng,
+            collisions: 0,
+            impurity_collisions: 0,
+            tc_collisions: 0,
+            events: 0,
+            virial: 0.0,
+            next_sample: 0.0,
+            next_kick: setup.kicks.map_or(f64::INFINITY, |k| k.interval),
+            kick_loss: vec![0.0; cells[1]],
+            kick_count: vec![0.0; cells[1]],
+            pending_loss: vec![0.0; cells[1]],
+            setup,
+        };
+        md.neighbours = md.neighbour_table();
+        md.place()?;
+        for i in 0..n {
+            md.predict(i);
+        }
+        Ok(md)
+    }
+
+    fn dims(&self) -> usize {
+        self.setup.dim.get() as usize
+    }
+
+    fn pair_contact(&self, a: u8, b: u8) -> Option<(f64, f64)> {
+        let s = self.kinds[a as usize].radius + self.kinds[b as usize].radius;
+        match (a, b) {
+            (0, 0) => Some((s, self.setup.alpha)),
+            (1, 1) => self.setup.impurity_alpha.map(|al| (s, al)),
+            _ => Some((s, self.setup.alpha0)),
+        }
+    }
+
+    /// The starting temperature at height y: between walls, the uniform-heat-flux profile
+    /// (T^{3/2} linear in y, FORMULAS.md sec. 5) that the steady state has; otherwise 1.
+    fn start_temperature(&self, y: f64) -> f64 {
+        match self.setup.boundary {
+            Boundary::Walls { bottom, top } if bottom.temperature != top.temperature => {
+                let (a, b) = (bottom.temperature.powf(1.5), top.temperature.powf(1.5));
+                (0.5 * (a + b) + (b - a) * y / self.length[1]).powf(2.0 / 3.0)
+            }
+            Boundary::Walls { bottom, .. } => bottom.temperature,
+            Boundary::Periodic => 1.0,
+        }
+    }
+
+    /// A height with density ∝ 1/T(y) for the starting profile (√T uniform between the wall
+    /// values), or uniform.
+    fn start_height(&mut self) -> f64 {
+        let u = uniform(&mut self.rng);
+        match self.setup.boundary {
+            Boundary::Walls { bottom, top } if bottom.temperature != top.temperature => {
+                let root = bottom.temperature.sqrt() + u * (top.temperature.sqrt() - bottom.temperature.sqrt());
+                let (a, b) = (bottom.temperature.powf(1.5), top.temperature.powf(1.5));
+                (root.powi(3) - 0.5 * (a + b)) / (b - a) * self.length[1]
+            }
+            _ => (u - 0.5) * self.length[1],
+        }
+    }
+
+    /// Random sequential insertion with a cell-list overlap check; between walls the heights
+    /// follow the uniform-heat-flux density profile, and velocities are Maxwellian at the local
+    /// temperature of that profile.
+    fn place(&mut self) -> Result<(), MdError> {
+        let d = self.dims();
+        let wanted = self.setup.gas + self.setup.impurities;
+        for i in 0..wanted {
+            let kind = u8::from(i >= self.setup.gas);
+            let radius = self.kinds[kind as usize].radius;
+            let mut placed = false;
+            for _ in 0..10_000 {
+                let mut r = [0.0; 3];
+                for (k, rk) in r.iter_mut().enumerate().take(d) {
+                    *rk = uniform(&mut self.rng) * self.length[k];
+                }
+                r[1] = self.start_height();
+                if let Boundary::Walls { .. } = self.setup.boundary {
+                    let half = 0.5 * self.length[1] - radius;
+                    if r[1].abs() >= half {
+                        continue;
+                    }
+                }
+                self.p.push(Particle {
+                    r,
+                    t: 0.0,
+                    v: [0.0; 3],
+                    count: 0,
+                    kind,
+                });
+                let c = self.cell_of(r);
+                if self.overlaps(i, c) {
+                    self.p.pop();
+                    continue;
+                }
+                self.cell.push(c as u32);
+                self.insert(i, c);
+                placed = true;
+                break;
+            }
+            if !placed {
+                return Err(MdError::Placement {
+                    phi: self.setup.phi,
+                    placed: i,
+                    wanted,
+                });
+            }
+            let scale = (self.start_temperature(self.p[i].r[1]) / self.kinds[kind as usize].mass).sqrt();
+            for k in 0..d {
+                self.p[i].v[k] = scale * normal(&mut self.rng);
+            }
+        }
+        Ok(())
+    }
+
+    fn overlaps(&self, i: usize, c: usize) -> bool {
+        let mut hit = false;
+        self.for_neighbours(c, |j| {
+            if j != i {
+                if let Some((s, _)) = self.pair_contact(self.p[i].kind, self.p[j].kind) {
+                    let dr = self.separation(self.p[i].r, self.p[j].r);
+                    if dot(dr, dr) < s * s {
+                        hit = true;
+                    }
+                }
+            }
+        });
+        hit
+    }
+
+    fn cell_coords(&self, r: [f64; 3]) -> [usize; 3] {
+        let mut c = [0usize; 3];
+        let origin = [0.0, -0.5 * self.length[1], 0.0];
+        for k in 0..self.dims() {
+            c[k] = (((r[k] - origin[k]) / self.width[k]).floor().max(0.0) as usize).min(self.cells[k] - 1);
+        }
+        c
+    }
+
+    fn cell_index(&self, c: [usize; 3]) -> usize {
+        (c[2] * self.cells[1] + c[1]) * self.cells[0] + c[0]
+    }
+
+    fn cell_of(&self, r: [f64; 3]) -> usize {
+        self.cell_index(self.cell_coords(r))
+    }
+
+    fn coords_of(&self, c: usize) -> [usize; 3] {
+        let x = c % self.cells[0];
+        let y = (c / self.cells[0]) % self.cells[1];
+        let z = c / (self.cells[0] * self.cells[1]);
+        [x, y, z]
+    }
+
+    fn insert(&mut self, i: usize, c: usize) {
+        let h = self.head[c];
+        self.next[i] = h;
+        self.prev[i] = NONE;
+        if h != NONE {
+            self.prev[h as usize] = i as u32;
+        }
+        self.head[c] = i as u32;
+        self.cell[i] = c as u32;
+    }
+
+    fn remove(&mut self, i: usize) {
+        let (p, n) = (self.prev[i], self.next[i]);
+        if p != NONE {
+            self.next[p as usize] = n;
+        } else {
+            self.head[self.cell[i] as usize] = n;
+        }
+        if n != NONE {
+            self.prev[n as usize] = p;
+        }
+    }
+
+    fn neighbour_table(&self) -> Vec<u32> {
+        let d = self.dims();
+        let per = 3usize.pow(d as u32);
+        let periodic_y = self.setup.boundary == Boundary::Periodic;
+        let total = self.cells[0] * self.cells[1] * self.cells[2];
+        let mut table = vec![NONE; total * per];
+        for c in 0..total {
+            let cc = self.coords_of(c);
+            for slot in 0..per {
+                let off = [
+                    (slot % 3) as i64 - 1,
+                    ((slot / 3) % 3) as i64 - 1,
+                    (slot / 9) as i64 - 1,
+                ];
+                let y = cc[1] as i64 + off[1];
+                if !periodic_y && (y < 0 || y >= self.cells[1] as i64) {
+                    continue;
+                }
+                let x = (cc[0] as i64 + off[0]).rem_euclid(self.cells[0] as i64) as usize;
+                let y = y.rem_euclid(self.cells[1] as i64) as usize;
+                let z = if d == 3 {
+                    (cc[2] as i64 + off[2]).rem_euclid(self.cells[2] as i64) as usize
+                } else {
+                    0
+                };
+                table[c * per + slot] = self.cell_index([x, y, z]) as u32;
+            }
+        }
+        table
+    }
+
+    /// Call `f` for every particle in the 3^d cells around cell c.
+    fn for_neighbours(&self, c: usize, mut f: impl FnMut(usize)) {
+        let per = 3usize.pow(self.dims() as u32);
+        for &cell in &self.neighbours[c * per..(c + 1) * per] {
+            if cell != NONE {
+                let mut j = self.head[cell as usize];
+                while j != NONE {
+                    f(j as usize);
+                    j = self.next[j as usize];
+                }
+            }
+        }
+    }
+
+    /// Call `f` for every particle in the layer of cells around c at offset `step` (±1)
+    /// along `axis`: the cells that became neighbours by a crossing into c.
+    fn for_new_layer(&self, c: usize, axis: usize, step: i64, mut f: impl FnMut(usize)) {
+        let per = 3usize.pow(self.dims() as u32);
+        let stride = [1, 3, 9][axis];
+        let want = step + 1;
+        for slot in 0..per {
+            if ((slot / stride) % 3) as i64 != want {
+                continue;
+            }
+            let cell = self.neighbours[c * per + slot];
+            if cell != NONE {
+                let mut j = self.head[cell as usize];
+                while j != NONE {
+                    f(j as usize);
+                    j = self.next[j as usize];
+                }
+            }
+        }
+    }
+
+    /// r_a − r_b with the minimum-image convention along the periodic axes.
+    fn separation(&self, a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+        let mut dr = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+        for (k, x) in dr.iter_mut().enumerate().take(self.dims()) {
+            if k != 1 || self.setup.boundary == Boundary::Periodic {
+                let l = self.length[k];
+                if *x > 0.5 * l {
+                    *x -= l;
+                } else if *x < -0.5 * l {
+                    *x += l;
+                }
+            }
+        }
+        dr
+    }
+
+    fn position_at(&self, i: usize, time: f64) -> [f64; 3] {
+        let dt = time - self.p[i].t;
+        let (r, v) = (self.p[i].r, self.p[i].v);
+        [r[0] + v[0] * dt, r[1] + v[1] * dt, r[2] + v[2] * dt]
+    }
+
+    /// Time of contact of i (at `now`) with j, or ∞.
+    fn pair_time(&self, i: usize, j: usize, contact: f64) -> f64 {
+        let dr = self.separation(self.p[i].r, self.position_at(j, self.now));
+        let dv = [
+            self.p[i].v[0] - self.p[j].v[0],
+            self.p[i].v[1] - self.p[j].v[1],
+            self.p[i].v[2] - self.p[j].v[2],
+        ];
+        let b = dot(dr, dv);
+        if b >= 0.0 {
+            return f64::INFINITY;
+        }
+        let dv2 = dot(dv, dv);
+        let gap = dot(dr, dr) - contact * contact;
+        let disc = b * b - dv2 * gap;
+        if disc < 0.0 {
+            return f64::INFINITY;
+        }
+        if gap <= 0.0 {
+            return self.now;
+        }
+        self.now + gap / (-b + disc.sqrt())
+    }
+
+    /// The earliest collision of i (at `now`) with a particle that `visit` enumerates.
+    fn best_collision(&self, i: usize, visit: impl Fn(&Self, &mut dyn FnMut(usize))) -> (f64, u32, u32) {
+        let ki = self.p[i].kind;
+        let mut found = (f64::INFINITY, NONE);
+        visit(self, &mut |j| {
+            if j != i {
+                if let Some((s, _)) = self.pair_contact(ki, self.p[j].kind) {
+                    let t = self.pair_time(i, j, s);
+                    if t < found.0 {
+                        found = (t, j as u32);
+                    }
+                }
+            }
+        });
+        let count = if found.1 == NONE {
+            0
+        } else {
+            self.p[found.1 as usize].count
+        };
+        (found.0, found.1, count)
+    }
+
+    /// Whether i's stored collision is still valid: its partner has not changed velocity since
+    /// (or there was no partner in reach, which stays true until i's own velocity changes).
+    fn collision_valid(&self, i: usize) -> bool {
+        let (_, j, count) = self.coll[i];
+        j == NONE || self.p[j as usize].count == count
+    }
+
+    /// Predict the next event of particle i (which must be at `now`) against all 3^d cells.
+    fn predict(&mut self, i: usize) {
+        debug_assert_eq!(self.p[i].t, self.now);
+        let c = self.cell[i] as usize;
+        self.coll[i] = self.best_collision(i, |md, f| md.for_neighbours(c, f));
+        self.schedule(i);
+    }
+
+    /// After a crossing along `axis`: only the new layer of cells can hold new partners; the
+    /// stored collision stays (if still valid, otherwise everything is predicted again).
+    fn predict_after_crossing(&mut self, i: usize, axis: usize, up: bool) {
+        if !self.collision_valid(i) {
+            self.predict(i);
+            return;
+        }
+        let c = self.cell[i] as usize;
+        let step = if up { 1 } else { -1 };
+        let candidate = self.best_collision(i, |md, f| md.for_new_layer(c, axis, step, f));
+        if candidate.0 < self.coll[i].0 {
+            self.coll[i] = candidate;
+        }
+        self.schedule(i);
+    }
+
+    /// The earliest of i's stored collision, cell crossing and wall collision.
+    fn schedule(&mut self, i: usize) {
+        let mut best = f64::INFINITY;
+        let mut event = Event::None;
+        let (t, partner, count) = self.coll[i];
+        if partner != NONE && self.p[partner as usize].count == count {
+            best = t;
+            event = Event::Collision { partner, count };
+        }
+        let c = self.cell[i] as usize;
+        let cc = self.coords_of(c);
+        let (r, v) = (self.p[i].r, self.p[i].v);
+        let origin = [0.0, -0.5 * self.length[1], 0.0];
+        for k in 0..self.dims() {
+            let (t, up) = if v[k] > 0.0 {
+                ((origin[k] + (cc[k] + 1) as f64 * self.width[k] - r[k]) / v[k], true)
+            } else if v[k] < 0.0 {
+                ((origin[k] + cc[k] as f64 * self.width[k] - r[k]) / v[k], false)
+            } else {
+                (f64::INFINITY, false)
+            };
+            let t = self.now + t.max(0.0);
+            if t < best {
+                best = t;
+                event = Event::Cross { axis: k as u8, up };
+            }
+        }
+        if let Boundary::Walls { .. } = self.setup.boundary {
+            let half = 0.5 * self.length[1] - self.kinds[self.p[i].kind as usize].radius;
+            let (t, top) = if v[1] > 0.0 {
+                ((half - r[1]) / v[1], true)
+            } else if v[1] < 0.0 {
+                ((-half - r[1]) / v[1], false)
+            } else {
+                (f64::INFINITY, false)
+            };
+            let t = self.now + t.max(0.0);
+            if t <= best {
+                best = t;
+                event = Event::Wall { top };
+            }
+        }
+        self.event[i] = event;
+        self.heap.update(i, best);
+    }
+
+    /// Bring particle i to `now`, counting its plane crossings in the block (gas only).
+    fn sync(&mut self, i: usize, block: &mut Option<&mut Block>) {
+        let dt = self.now - self.p[i].t;
+        if dt == 0.0 {
+            return;
+        }
+        let old = self.p[i].r[1];
+        for k in 0..3 {
+            self.p[i].r[k] += self.p[i].v[k] * dt;
+        }
+        self.p[i].t = self.now;
+        if self.p[i].kind == 0 {
+            if let Some(b) = block.as_deref_mut() {
+                let lam = self.setup.mean_free_path;
+                b.cross_between(old / lam, self.p[i].r[1] / lam, self.p[i].v, self.weight());
+            }
+        }
+    }
+
+    /// Weight of a gas particle in the sampler's fluxes: h/N in mean free paths.
+    fn weight(&self) -> f64 {
+        self.length[1] / self.setup.mean_free_path / self.setup.gas as f64
+    }
+
+    fn slab_of(&self, y: f64) -> usize {
+        (((y + 0.5 * self.length[1]) / self.width[1]).floor().max(0.0) as usize).min(self.cells[1] - 1)
+    }
+
+    /// Process events up to time `end` (σ/√(T−/m) units); sample into `block` if given.
+    pub fn advance_to(&mut self, end: f64, mut block: Option<&mut Block>) {
+        let start = self.now;
+        if block.is_none() {
+            self.next_sample = f64::INFINITY;
+        } else if self.next_sample == f64::INFINITY || self.next_sample < self.now {
+            self.next_sample = self.now;
+        }
+        loop {
+            let (i, t) = self.heap.min();
+            let global = end.min(self.next_sample).min(self.next_kick);
+            if t > global {
+                self.now = global;
+                if global == self.next_kick {
+                    self.kick(&mut block);
+                    continue;
+                }
+                if global == self.next_sample {
+                    if let Some(b) = block.as_deref_mut() {
+                        self.sample(b);
+                    }
+                    self.next_sample += self.setup.sample_interval;
+                    continue;
+                }
+                break;
+            }
+            self.now = t;
+            self.events += 1;
+            if self.events.is_multiple_of(REORDER_EVERY * self.p.len() as u64) {
+                self.reorder();
+                continue;
+            }
+            match self.event[i] {
+                Event::Collision { partner, count } => {
+                    let j = partner as usize;
+                    if self.p[j].count != count {
+                        self.sync(i, &mut block);
+                        self.predict(i);
+                    } else {
+                        self.sync(i, &mut block);
+                        self.sync(j, &mut block);
+                        self.collide(i, j, &mut block);
+                        self.predict(i);
+                        self.predict(j);
+                    }
+                }
+                Event::Cross { axis, up } => {
+                    self.sync(i, &mut block);
+                    self.cross(i, axis as usize, up);
+                    self.predict_after_crossing(i, axis as usize, up);
+                }
+                Event::Wall { top } => {
+                    self.sync(i, &mut block);
+                    self.wall(i, top, &mut block);
+                    self.predict(i);
+                }
+                Event::None => {
+                    self.sync(i, &mut block);
+                    self.predict(i);
+                }
+            }
+        }
+        if let Some(b) = block {
+            b.time += (self.now - start) / self.setup.mean_free_path;
+        }
+    }
+
+    /// Renumber the particles in cell order, so that a prediction reads neighbouring memory
+    /// (particles drift through the cells, so this is redone every few events per particle).
+    /// Partners in stored predictions, the cell lists and the heap follow the new numbering.
+    fn reorder(&mut self) {
+        let n = self.p.len();
+        let mut order = Vec::with_capacity(n);
+        for c in 0..self.head.len() {
+            let mut j = self.head[c];
+            while j != NONE {
+                order.push(j as usize);
+                j = self.next[j as usize];
+            }
+        }
+        let mut new_index = vec![0u32; n];
+        for (new, &old) in order.iter().enumerate() {
+            new_index[old] = new as u32;
+        }
+        let remap = |j: u32| if j == NONE { NONE } else { new_index[j as usize] };
+        let keys: Vec<f64> = order.iter().map(|&old| self.heap.key(old)).collect();
+        self.p = order.iter().map(|&old| self.p[old]).collect();
+        self.last = order.iter().map(|&old| self.last[old]).collect();
+        self.cell = order.iter().map(|&old| self.cell[old]).collect();
+        self.coll = order
+            .iter()
+            .map(|&old| {
+                let (t, j, c) = self.coll[old];
+                (t, remap(j), c)
+            })
+            .collect();
+        self.event = order
+            .iter()
+            .map(|&old| match self.event[old] {
+                Event::Collision { partner, count } => Event::Collision {
+                    partner: remap(partner),
+                    count,
+                },
+                e => e,
+            })
+            .collect();
+        self.head.fill(NONE);
+        for i in (0..n).rev() {
+            let c = self.cell[i] as usize;
+            self.insert(i, c);
+        }
+        self.heap = EventHeap::from_keys(&keys);
+    }
+
+    fn collide(&mut self, i: usize, j: usize, block: &mut Option<&mut Block>) {
+        let (ki, kj) = (self.p[i].kind, self.p[j].kind);
+        let (s, mut alpha) = self.pair_contact(ki, kj).expect("colliding kinds");
+        if self.now - self.last[i] < self.setup.tc || self.now - self.last[j] < self.setup.tc {
+            alpha = 1.0;
+            self.tc_collisions += 1;
+        }
+        let dr = self.separation(self.p[i].r, self.p[j].r);
+        let dist = dot(dr, dr).sqrt();
+        let n = [dr[0] / dist, dr[1] / dist, dr[2] / dist];
+        let dv = [
+            self.p[i].v[0] - self.p[j].v[0],
+            self.p[i].v[1] - self.p[j].v[1],
+            self.p[i].v[2] - self.p[j].v[2],
+        ];
+        let vn = dot(n, dv);
+        let (mi, mj) = (self.kinds[ki as usize].mass, self.kinds[kj as usize].mass);
+        let reduced = mi * mj / (mi + mj);
+        let impulse = -(1.0 + alpha) * reduced * vn;
+        for (k, nk) in n.iter().enumerate() {
+            self.p[i].v[k] += impulse / mi * nk;
+            self.p[j].v[k] -= impulse / mj * nk;
+        }
+        let lost = 0.5 * (1.0 - alpha * alpha) * reduced * vn * vn;
+        self.virial += s * impulse;
+        self.p[i].count = self.p[i].count.wrapping_add(1);
+        self.p[j].count = self.p[j].count.wrapping_add(1);
+        self.last[i] = self.now;
+        self.last[j] = self.now;
+        if ki == 0 && kj == 0 {
+            self.collisions += 1;
+            let slab = self.slab_of(self.p[i].r[1]);
+            self.pending_loss[slab] += lost;
+            if let Some(b) = block.as_deref_mut() {
+                let lam = self.setup.mean_free_path;
+                let bin = b.geometry.bin(self.p[i].r[1] / lam);
+                b.cooling[bin] += lost * self.weight();
+                b.collisions += 1;
+            }
+        } else {
+            self.impurity_collisions += 1;
+        }
+    }
+
+    fn cross(&mut self, i: usize, axis: usize, up: bool) {
+        let mut cc = self.coords_of(self.cell[i] as usize);
+        let n = self.cells[axis];
+        if up {
+            cc[axis] += 1;
+            if cc[axis] == n {
+                cc[axis] = 0;
+                self.p[i].r[axis] -= self.length[axis];
+            }
+        } else if cc[axis] == 0 {
+            cc[axis] = n - 1;
+            if axis != 1 || self.setup.boundary == Boundary::Periodic {
+                self.p[i].r[axis] += self.length[axis];
+            }
+        } else {
+            cc[axis] -= 1;
+        }
+        self.remove(i);
+        let c = self.cell_index(cc);
+        self.insert(i, c);
+    }
+
+    fn wall(&mut self, i: usize, top: bool, block: &mut Option<&mut Block>) {
+        let Boundary::Walls { bottom, top: upper } = self.setup.boundary else {
+            return;
+        };
+        let wall = if top { upper } else { bottom };
+        let kind = self.p[i].kind as usize;
+        let mass = self.kinds[kind].mass;
+        let scale = (wall.temperature / mass).sqrt();
+        let normal_speed = scale * (-2.0 * (1.0 - uniform(&mut self.rng)).ln()).sqrt();
+        let old = self.p[i].v;
+        let mut v = [
+            wall.speed + scale * normal(&mut self.rng),
+            if top { -normal_speed } else { normal_speed },
+            0.0,
+        ];
+        if self.dims() == 3 {
+            v[2] = scale * normal(&mut self.rng);
+        }
+        let half = 0.5 * self.length[1] - self.kinds[kind].radius;
+        self.p[i].r[1] = if top { half } else { -half };
+        self.p[i].v = v;
+        self.p[i].count = self.p[i].count.wrapping_add(1);
+        if kind == 0 {
+            if let Some(b) = block.as_deref_mut() {
+                let w = self.weight();
+                let plane = if top { b.geometry.bins } else { 0 };
+                let sign = if top { 1.0 } else { -1.0 };
+                b.cross(plane, sign, old, w);
+                b.cross(plane, -sign, v, w);
+            }
+        }
+    }
+
+    /// Case I kicks to every particle, then every prediction again.
+    fn kick(&mut self, block: &mut Option<&mut Block>) {
+        let Some(kicks) = self.setup.kicks else { return };
+        let n = self.p.len();
+        for i in 0..n {
+            self.sync(i, block);
+        }
+        let d = self.dims();
+        let slabs = self.cells[1];
+        let mut occupied = vec![0.0; slabs];
+        for p in self.p.iter().filter(|p| p.kind == 0) {
+            occupied[self.slab_of(p.r[1])] += 1.0;
+        }
+        let decay = 1.0 / kicks.memory;
+        let mut sd = vec![0.0; slabs];
+        for s in 0..slabs {
+            self.kick_loss[s] += decay * (self.pending_loss[s] - self.kick_loss[s]);
+            self.kick_count[s] += decay * (occupied[s] - self.kick_count[s]);
+            self.pending_loss[s] = 0.0;
+            if self.kick_count[s] > 0.0 {
+                sd[s] = (2.0 * self.kick_loss[s] / (d as f64 * self.kick_count[s])).sqrt();
+            }
+        }
+        for i in 0..n {
+            let s = sd[self.slab_of(self.p[i].r[1])];
+            let mut gain = 0.0;
+            for k in 0..d {
+                let dv = s * normal(&mut self.rng);
+                gain += self.p[i].v[k] * dv + 0.5 * dv * dv;
+                self.p[i].v[k] += dv;
+            }
+            self.p[i].count = self.p[i].count.wrapping_add(1);
+            if self.p[i].kind == 0 {
+                if let Some(b) = block.as_deref_mut() {
+                    let bin = b.geometry.bin(self.p[i].r[1] / self.setup.mean_free_path);
+                    b.forcing[bin] += gain * self.weight();
+                }
+            }
+        }
+        for i in 0..n {
+            self.predict(i);
+        }
+        self.next_kick += kicks.interval;
+    }
+
+    fn sample(&self, block: &mut Block) {
+        let lam = self.setup.mean_free_path;
+        for i in 0..self.p.len() {
+            let y = self.position_at(i, self.now)[1] / lam;
+            if self.p[i].kind == 0 {
+                block.add_gas(y, self.p[i].v);
+            } else {
+                block.add_impurity(y, self.p[i].v);
+            }
+        }
+        block.gas_particle_snapshots += self.setup.gas as f64;
+        block.impurity_particle_snapshots += self.setup.impurities as f64;
+    }
+
+    /// Current time (σ/√(T−/m) units).
+    pub fn time(&self) -> f64 {
+        self.now
+    }
+
+    /// Gas–gas collisions.
+    pub fn collisions(&self) -> u64 {
+        self.collisions
+    }
+
+    /// Collisions involving an impurity.
+    pub fn impurity_collisions(&self) -> u64 {
+        self.impurity_collisions
+    }
+
+    /// Collisions made elastic by the TC model.
+    pub fn tc_collisions(&self) -> u64 {
+        self.tc_collisions
+    }
+
+    /// Events processed (collisions, cell crossings, wall collisions, invalidated predictions).
+    pub fn events(&self) -> u64 {
+        self.events
+    }
+
+    /// Box lengths.
+    pub fn box_lengths(&self) -> [f64; 3] {
+        self.length
+    }
+
+    /// Cells per axis.
+    pub fn cells(&self) -> [usize; 3] {
+        self.cells
+    }
+
+    /// Σ r_ij·Δp_i over all collisions so far.
+    pub fn virial(&self) -> f64 {
+        self.virial
+    }
+
+    /// Velocities of all particles (gas first, then impurities).
+    pub fn velocities(&self) -> Vec<[f64; 3]> {
+        self.p.iter().map(|p| p.v).collect()
+    }
+
+    /// Positions of all particles at the current time.
+    pub fn positions(&self) -> Vec<[f64; 3]> {
+        (0..self.p.len()).map(|i| self.position_at(i, self.now)).collect()
+    }
+
+    /// Kinetic energy and momentum of all particles.
+    pub fn energy_momentum(&self) -> (f64, [f64; 3]) {
+        let mut e = 0.0;
+        let mut momentum = [0.0; 3];
+        for particle in &self.p {
+            let m = self.kinds[particle.kind as usize].mass;
+            e += 0.5 * m * dot(particle.v, particle.v);
+            for (pk, vk) in momentum.iter_mut().zip(particle.v) {
+                *pk += m * vk;
+            }
+        }
+        (e, momentum)
+    }
+
+    /// The smallest gap |r_ij| − σ_ij over all colliding pairs (negative: an overlap).
+    pub fn smallest_gap(&self) -> f64 {
+        let pos = self.positions();
+        let mut gap = f64::INFINITY;
+        for i in 0..pos.len() {
+            self.for_neighbours(self.cell_of_position(pos[i]), |j| {
+                if j > i {
+                    if let Some((s, _)) = self.pair_contact(self.p[i].kind, self.p[j].kind) {
+                        let dr = self.separation(pos[i], pos[j]);
+                        gap = gap.min(dot(dr, dr).sqrt() - s);
+                    }
+                }
+            });
+        }
+        gap
+    }
+
+    fn cell_of_position(&self, r: [f64; 3]) -> usize {
+        let mut r = r;
+        for k in 0..self.dims() {
+            if k != 1 || self.setup.boundary == Boundary::Periodic {
+                r[k] = r[k].rem_euclid(self.length[k]);
+                if k == 1 {
+                    r[1] = (r[1] + 0.5 * self.length[1]).rem_euclid(self.length[1]) - 0.5 * self.length[1];
+                }
+            }
+        }
+        self.cell_of(r)
+    }
+
+    /// Scale all velocities by `factor` (then every prediction again).
+    pub fn rescale(&mut self, factor: f64) {
+        for i in 0..self.p.len() {
+            let mut none = None;
+            self.sync(i, &mut none);
+        }
+        for i in 0..self.p.len() {
+            for k in 0..3 {
+                self.p[i].v[k] *= factor;
+            }
+            self.p[i].count = self.p[i].count.wrapping_add(1);
+        }
+        for i in 0..self.p.len() {
+            self.predict(i);
+        }
+    }
+
+    /// Move the walls along x.
+    pub fn set_wall_speeds(&mut self, u_plus: f64, u_minus: f64) {
+        if let Boundary::Walls { bottom, top } = &mut self.setup.boundary {
+            top.speed = u_plus;
+            bottom.speed = u_minus;
+        }
+    }
+
+    /// (U+, U−).
+    pub fn wall_speeds(&self) -> (f64, f64) {
+        match self.setup.boundary {
+            Boundary::Walls { bottom, top } => (top.speed, bottom.speed),
+            Boundary::Periodic => (0.0, 0.0),
+        }
+    }
+
+    pub fn setup(&self) -> &MdSetup {
+        &self.setup
+    }
+}
+
+impl Md {
+    /// Replica `replica` of a slab run: φ, h in mean free paths, walls at T− = 1 and T+,
+    /// kicks for Case I; times of the input (in mean free times τ̄) converted to σ units.
+    pub fn from_params(params: &granseg_core::Parameters, replica: usize) -> Result<Self, MdError> {
+        use granseg_core::{FlowCase, WallSpeeds};
+        let md = &params.md;
+        let m = &params.mechanics;
+        let lambda = md.mean_free_path(m.dim);
+        let tau = lambda / granseg_core::params::mean_speed_cold();
+        let (u_plus, u_minus) = match params.walls {
+            WallSpeeds::AtRest => (0.0, 0.0),
+            WallSpeeds::Fixed { u_plus, u_minus } => (u_plus, u_minus),
+            WallSpeeds::Calibrated { initial_difference } => (0.5 * initial_difference, -0.5 * initial_difference),
+        };
+        Md::new(MdSetup {
+            dim: m.dim,
+            gas: params.particles,
+            impurities: md.impurities,
+            phi: md.phi,
+            height: Some(params.h * lambda),
+            boundary: Boundary::Walls {
+                bottom: Wall {
+                    temperature: 1.0,
+                    speed: u_minus,
+                },
+                top: Wall {
+                    temperature: params.t_ratio,
+                    speed: u_plus,
+                },
+            },
+            alpha: m.alpha,
+            alpha0: m.alpha0,
+            mu: m.mu,
+            omega: m.omega,
+            impurity_alpha: md.impurity_alpha,
+            tc: md.tc * tau,
+            cell_occupancy: md.cell_occupancy,
+            kicks: (params.case == FlowCase::I).then_some(Kicks {
+                interval: md.kick_interval * tau,
+                memory: params.dsmc.forcing_memory as f64 / 10.0,
+            }),
+            mean_free_path: lambda,
+            sample_interval: md.sample_interval * tau,
+            seed: params.seed,
+            stream: replica,
+        })
+    }
+}
+
+impl granseg_core::Replica for Md {
+    fn run_collisions(
+        &mut self,
+        per_particle: f64,
+        mut block: Option<&mut Block>,
+        counter: Option<&std::sync::atomic::AtomicU64>,
+    ) {
+        let target = self.collisions + (0.5 * per_particle * self.setup.gas as f64).round() as u64;
+        let chunk = self.setup.mean_free_path / granseg_core::params::mean_speed_cold();
+        while self.collisions < target {
+            let before = self.collisions;
+            // A tenth of a mean free time per chunk keeps the overshoot of the target small.
+            let end = self.now + 0.1 * chunk;
+            self.advance_to(end, block.as_deref_mut());
+            if let Some(c) = counter {
+                c.fetch_add(self.collisions - before, std::sync::atomic::Ordering::Relaxed);
+            }
+        }
+    }
+    fn set_wall_speeds(&mut self, u_plus: f64, u_minus: f64) {
+        Md::set_wall_speeds(self, u_plus, u_minus);
+    }
+    fn wall_speeds(&self) -> (f64, f64) {
+        Md::wall_speeds(self)
+    }
+    fn collisions(&self) -> u64 {
+        self.collisions
+    }
+    fn impurity_collisions(&self) -> u64 {
+        self.impurity_collisions
+    }
+    fn work(&self) -> f64 {
+        self.events as f64
+    }
+    fn time(&self) -> f64 {
+        self.now / self.setup.mean_free_path
+    }
+    fn extra(&self) -> Vec<(&'static str, f64)> {
+        vec![
+            ("events", self.events as f64),
+            ("tc_collisions", self.tc_collisions as f64),
+            ("box_x", self.length[0]),
+            ("box_y", self.length[1]),
+            ("box_z", self.length[2]),
+            ("cells_x", self.cells[0] as f64),
+            ("cells_y", self.cells[1] as f64),
+            ("cells_z", self.cells[2] as f64),
+        ]
+    }
+}

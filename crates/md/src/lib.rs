@@ -1,0 +1,14 @@
+//! Event-driven molecular dynamics of smooth inelastic hard spheres (d = 3) and disks (d = 2):
+//! the gas (σ = m = 1, α) and impurities (ω, μ, α0 with the gas), periodic along x (and z),
+//! between thermal walls at y = ±h/2 moving along x (VGK14 sec. IV), or fully periodic (for
+//! validation and benchmarks).
+//!
+//! - [`heap`]: the event calendar, an indexed binary heap with one entry per particle.
+//! - [`engine`]: the dynamics: free flight, pair collisions (VGK14 eqs. 2.3, 2.17), wall
+//!   collisions, cell crossings, the TC model against inelastic collapse, Case I kicks,
+//!   sampling into the same `Block`s as the DSMC engine.
+
+pub mod engine;
+pub mod heap;
+
+pub use engine::{Boundary, Md, MdError, MdSetup};

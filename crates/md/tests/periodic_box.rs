@@ -1,0 +1,139 @@
+//! Event-driven MD in a fully periodic box: conservation laws, no overlaps, the
+//! Carnahan–Starling equation of state, Maxwellian equilibrium, and Haff's law.
+
+use granseg_md::{Boundary, Md, MdSetup};
+use granseg_theory::cooling::zeta_star;
+use granseg_theory::{Dim, Mechanics};
+
+fn periodic(n: usize, phi: f64, alpha: f64, seed: u64) -> Md {
+    Md::new(MdSetup {
+        dim: Dim::Three,
+        gas: n,
+        impurities: 0,
+        phi,
+        height: None,
+        boundary: Boundary::Periodic,
+        alpha,
+        alpha0: 1.0,
+        mu: 1.0,
+        omega: 1.0,
+        impurity_alpha: None,
+        tc: 0.0,
+        cell_occupancy: 1.0,
+        kicks: None,
+        mean_free_path: 1.0,
+        sample_interval: f64::INFINITY,
+        seed,
+        stream: 0,
+    })
+    .expect("placement")
+}
+
+/// Run until `per_particle` more gas collisions per particle have happened.
+fn run_collisions(md: &mut Md, n: usize, per_particle: f64) {
+    let target = md.collisions() + (0.5 * per_particle * n as f64) as u64;
+    while md.collisions() < target {
+        let t = md.time() + 1.0;
+        md.advance_to(t, None);
+    }
+}
+
+#[test]
+fn elastic_box_conserves_energy_and_momentum_without_overlaps() {
+    // 10^6 collisions of 2000 spheres at φ = 0.3. Tolerance 1e-10 relative: round-off of
+    // ~1e6 collisions, each exact to ~1e-16.
+    let n = 2000;
+    let mut md = periodic(n, 0.3, 1.0, 1);
+    let (e0, p0) = md.energy_momentum();
+    run_collisions(&mut md, n, 1000.0);
+    let (e1, p1) = md.energy_momentum();
+    assert!(md.collisions() >= 1_000_000);
+    assert!((e1 - e0).abs() < 1e-10 * e0, "energy {e0} -> {e1}");
+    let scale = (2.0 * e0 * n as f64).sqrt();
+    for k in 0..3 {
+        assert!((p1[k] - p0[k]).abs() < 1e-10 * scale, "momentum {p0:?} -> {p1:?}");
+    }
+    assert!(md.smallest_gap() > -1e-9, "overlap {}", md.smallest_gap());
+}
+
+/// Z = P/(nT) from the collision virial, and the kurtosis of the velocities.
+fn equation_of_state(phi: f64) -> (f64, f64, f64) {
+    let n = 4000;
+    let mut md = periodic(n, phi, 1.0, 2);
+    run_collisions(&mut md, n, 10.0);
+    let (energy, _) = md.energy_momentum();
+    let t = 2.0 * energy / (3.0 * n as f64);
+    let (w0, t0) = (md.virial(), md.time());
+    let mut zs = Vec::new();
+    let mut kurtosis = Vec::new();
+    for _ in 0..10 {
+        let (w, time) = (md.virial(), md.time());
+        run_collisions(&mut md, n, 4.0);
+        zs.push(1.0 + (md.virial() - w) / (3.0 * n as f64 * t * (md.time() - time)));
+        let v = md.velocities();
+        let (s2, s4) = v.iter().fold((0.0, 0.0), |(a, b), x| {
+            let v2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
+            (a + v2, b + v2 * v2)
+        });
+        kurtosis.push((s4 / n as f64) / (s2 / n as f64).powi(2));
+    }
+    let z = 1.0 + (md.virial() - w0) / (3.0 * n as f64 * t * (md.time() - t0));
+    let mean = |x: &[f64]| x.iter().sum::<f64>() / x.len() as f64;
+    let err = |x: &[f64]| {
+        let m = mean(x);
+        (x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / ((x.len() - 1) * x.len()) as f64).sqrt()
+    };
+    let _ = err(&zs);
+    (z, mean(&kurtosis), err(&kurtosis))
+}
+
+#[test]
+fn carnahan_starling_and_maxwellian_equilibrium() {
+    for phi in [0.1, 0.3] {
+        let (z, kurtosis, kurtosis_err) = equation_of_state(phi);
+        let cs = (1.0 + phi + phi * phi - phi * phi * phi) / (1.0 - phi).powi(3);
+        assert!(
+            (z / cs - 1.0).abs() < 0.01,
+            "φ = {phi}: Z = {z}, Carnahan–Starling {cs}"
+        );
+        // ⟨v⁴⟩/⟨v²⟩² = 5/3 for a 3D Maxwellian; 3 standard errors of the 10 snapshots.
+        assert!(
+            (kurtosis - 5.0 / 3.0).abs() < 3.0 * kurtosis_err + 1e-3,
+            "φ = {phi}: kurtosis {kurtosis} ± {kurtosis_err}"
+        );
+    }
+}
+
+#[test]
+fn haff_law() {
+    // Homogeneous cooling, α = 0.9, φ = 0.01 (L ≈ 5 mean free paths: no clustering).
+    // T^{−1/2} grows linearly: d(T^{−1/2})/dt = ζ_eff n σ² √2 / 2, with
+    // ζ_eff = g(σ) ζ*(1 + 3a2/16), g(σ) = (1 − φ/2)/(1 − φ)³ (Enskog, Carnahan–Starling) and
+    // a2 = −0.0146 (issue 3's first Sonine value). Tolerance: 3 standard errors over 8 stretches,
+    // plus 15% of the a2 correction (first-Sonine accuracy).
+    let (n, phi, alpha) = (6000, 0.01, 0.9);
+    let mut md = periodic(n, phi, alpha, 3);
+    let density = phi / (std::f64::consts::PI / 6.0);
+    let temperature = |md: &Md| 2.0 * md.energy_momentum().0 / (3.0 * n as f64);
+    run_collisions(&mut md, n, 5.0);
+    let mut rates = Vec::new();
+    for _ in 0..8 {
+        let (t0, time0) = (temperature(&md), md.time());
+        run_collisions(&mut md, n, 3.0);
+        let (t1, time1) = (temperature(&md), md.time());
+        let slope = (t1.powf(-0.5) - t0.powf(-0.5)) / (time1 - time0);
+        rates.push(2.0 * slope / (density * std::f64::consts::SQRT_2));
+    }
+    let mean = rates.iter().sum::<f64>() / rates.len() as f64;
+    let err = (rates.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / (rates.len() * (rates.len() - 1)) as f64).sqrt();
+    let m = Mechanics::new(alpha, alpha, 1.0, 1.0, Dim::Three).unwrap();
+    let a2 = 16.0 * (1.0 - alpha) * (1.0 - 2.0 * alpha * alpha)
+        / (9.0 + 72.0 - alpha * 17.0 + 30.0 * alpha * alpha * (1.0 - alpha));
+    let g = (1.0 - 0.5 * phi) / (1.0 - phi).powi(3);
+    let expected = g * zeta_star(&m) * (1.0 + 3.0 * a2 / 16.0);
+    let tolerance = 3.0 * err + 0.15 * (3.0 * a2 / 16.0).abs() * expected;
+    assert!(
+        (mean - expected).abs() < tolerance,
+        "ζ_eff = {mean} ± {err}, expected {expected}"
+    );
+}
