@@ -27,7 +27,7 @@ use std::fmt;
 type Rng = Xoshiro256PlusPlus;
 
 /// Events per particle between two renumberings of the particles in cell order.
-const REORDER_EVERY: u64 = 4;
+const REORDER_EVERY: u64 = 1;
 const NONE: u32 = u32::MAX;
 
 /// A thermal wall: temperature (units of T−) and speed along x.
@@ -164,6 +164,9 @@ pub struct Md {
     /// The 3^d cells around each cell (NONE beyond a wall), in the order
     /// ((dz+1)·3 + (dy+1))·3 + (dx+1).
     neighbours: Vec<u32>,
+    /// The cells in Morton (Z-curve) order: particles are renumbered in this order, so that
+    /// cells close in space are close in memory along all axes.
+    cell_order: Vec<u32>,
     heap: EventHeap,
     now: f64,
     rng: Rng,
@@ -262,6 +265,7 @@ impl Md {
             event: vec![Event::None; n],
             coll: vec![(f64::INFINITY, NONE, 0); n],
             neighbours: Vec::new(),
+            cell_order: Vec::new(),
             heap: EventHeap::new(n),
             now: 0.0,
             rng,
@@ -278,6 +282,7 @@ impl Md {
             setup,
         };
         md.neighbours = md.neighbour_table();
+        md.cell_order = md.morton_order();
         md.place()?;
         for i in 0..n {
             md.predict(i);
@@ -439,6 +444,29 @@ impl Md {
         if n != NONE {
             self.prev[n as usize] = p;
         }
+    }
+
+    fn morton_order(&self) -> Vec<u32> {
+        let spread = |mut x: u64| {
+            let mut out = 0u64;
+            let mut bit = 0;
+            while x > 0 {
+                out |= (x & 1) << (3 * bit);
+                x >>= 1;
+                bit += 1;
+            }
+            out
+        };
+        let total = self.cells[0] * self.cells[1] * self.cells[2];
+        let mut cells: Vec<(u64, u32)> = (0..total)
+            .map(|c| {
+                let cc = self.coords_of(c);
+                let code = spread(cc[0] as u64) | (spread(cc[1] as u64) << 1) | (spread(cc[2] as u64) << 2);
+                (code, c as u32)
+            })
+            .collect();
+        cells.sort_unstable();
+        cells.into_iter().map(|(_, c)| c).collect()
     }
 
     fn neighbour_table(&self) -> Vec<u32> {
@@ -753,8 +781,8 @@ impl Md {
     fn reorder(&mut self) {
         let n = self.p.len();
         let mut order = Vec::with_capacity(n);
-        for c in 0..self.head.len() {
-            let mut j = self.head[c];
+        for &c in &self.cell_order {
+            let mut j = self.head[c as usize];
             while j != NONE {
                 order.push(j as usize);
                 j = self.next[j as usize];
