@@ -2,6 +2,7 @@
 //! (Vega Reyes, Garzó, Khalil, PRE 89, 052206 (2014)).
 
 mod bench;
+mod experiment;
 mod figures;
 mod output;
 mod run_cmd;
@@ -47,6 +48,9 @@ enum Command {
     Theory(theory_cmd::TheoryCommand),
     /// Run one simulation from a TOML input: profiles.csv and summary.json in --out.
     Run(run_cmd::RunArgs),
+    /// The laboratory set-up of the paper's sec. V: dimensions, number of balls, wall
+    /// acceleration and speed, with every formula and the paper's rounded numbers beside them.
+    Experiment(experiment::ExperimentArgs),
     /// Throughput benchmarks.
     #[command(subcommand)]
     Bench(bench::BenchCommand),
@@ -79,6 +83,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Theory(cmd) => theory_cmd::run(cmd, &command_line()),
         Command::Run(args) => run_cmd::run(args),
+        Command::Experiment(args) => experiment::run(args),
         Command::Bench(cmd) => bench::run(cmd),
     };
     match result {

@@ -221,3 +221,21 @@ fn help_teaches() {
     let text = stdout_ok(&["theory", "lambda", "--help"]);
     assert!(text.contains("start:end:count"));
 }
+
+#[test]
+fn experiment_reproduces_section_v() {
+    let out = granseg(&["experiment", "--format", "json"]);
+    assert!(out.status.success());
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!((v["height"].as_f64().unwrap() - 0.5).abs() < 1e-12, "h = 0.5 m");
+    let n = v["particles"].as_f64().unwrap();
+    assert!((5.5e5..7e5).contains(&n), "N of order 6e5: {n}");
+    for key in ["mean_free_path", "gamma_over_g", "speed"] {
+        assert!(v[key].as_f64().unwrap() > 0.0, "{key}");
+    }
+    let text = stdout_ok(&["experiment"]);
+    assert!(text.contains("the paper states 23") && text.contains("h^3/4"));
+    let bad = granseg(&["experiment", "--phi", "-1"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--phi = -1 is outside the allowed range"));
+}

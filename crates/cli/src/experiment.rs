@@ -1,0 +1,242 @@
+//! `granseg experiment`: the laboratory estimate of VGK14 sec. V, formula by formula, with
+//! the paper's rounded estimates beside the exact values. SI units.
+
+use crate::table::Format;
+use crate::UsageError;
+use anyhow::Result;
+use clap::Args;
+use serde_json::json;
+use std::f64::consts::PI;
+
+#[derive(Debug, Args)]
+pub struct ExperimentArgs {
+    /// Built-in material: "steel" (sigma = 1 mm, m = 0.028304462 g, alpha = 0.95, VGK14 sec. V.A).
+    #[arg(long, default_value = "steel")]
+    pub material: String,
+    /// Ball diameter sigma in metres (overrides the material's).
+    #[arg(long)]
+    pub sigma: Option<f64>,
+    /// Ball mass in kilograms (overrides the material's).
+    #[arg(long)]
+    pub mass: Option<f64>,
+    /// Coefficient of restitution (overrides the material's; reported only).
+    #[arg(long)]
+    pub alpha: Option<f64>,
+    /// Packing fraction phi.
+    #[arg(long, default_value_t = 0.01)]
+    pub phi: f64,
+    /// B = lambda/h, the mean free path over the height.
+    #[arg(long, default_value_t = 0.1)]
+    pub b: f64,
+    /// Wall vibration amplitude A in metres.
+    #[arg(long, default_value_t = 1e-3)]
+    pub amplitude: f64,
+    /// Wall vibration frequency f in hertz.
+    #[arg(long, default_value_t = 80.0)]
+    pub frequency: f64,
+    /// Gravitational acceleration g in m/s^2.
+    #[arg(long, default_value_t = 9.81)]
+    pub g: f64,
+    /// Output format (table or json).
+    #[arg(long, value_enum, default_value = "table")]
+    pub format: Format,
+}
+
+fn positive(name: &str, v: f64) -> Result<f64> {
+    if v > 0.0 && v.is_finite() {
+        Ok(v)
+    } else {
+        Err(UsageError(format!("--{name} = {v} is outside the allowed range (0, inf)")).into())
+    }
+}
+
+/// Every number of the estimate.
+struct Estimate {
+    sigma: f64,
+    mass: f64,
+    alpha: f64,
+    phi: f64,
+    b: f64,
+    lambda: f64,
+    height: f64,
+    volume: f64,
+    particles: f64,
+    lambda_exact: f64,
+    height_exact: f64,
+    particles_exact: f64,
+    omega: f64,
+    gamma: f64,
+    speed: f64,
+    steel_mass_from_density: f64,
+}
+
+fn estimate(a: &ExperimentArgs) -> Result<Estimate> {
+    let (sigma0, mass0, alpha0) = match a.material.as_str() {
+        "steel" => (1e-3, 2.8304462e-5, 0.95),
+        other => {
+            return Err(UsageError(format!(
+                "--material = '{other}' is not a built-in material: steel (or give --sigma and --mass)"
+            ))
+            .into())
+        }
+    };
+    let sigma = positive("sigma", a.sigma.unwrap_or(sigma0))?;
+    let mass = positive("mass", a.mass.unwrap_or(mass0))?;
+    let alpha = a.alpha.unwrap_or(alpha0);
+    if !(alpha > 0.0 && alpha <= 1.0) {
+        return Err(UsageError(format!("--alpha = {alpha} is outside the allowed range (0, 1]")).into());
+    }
+    let phi = positive("phi", a.phi)?;
+    if phi >= 0.5 {
+        return Err(UsageError(format!("--phi = {phi} is outside the allowed range (0, 0.5)")).into());
+    }
+    let b = positive("b", a.b)?;
+    let amplitude = positive("amplitude", a.amplitude)?;
+    let frequency = positive("frequency", a.frequency)?;
+    let g = positive("g", a.g)?;
+    // Paper: φ ≈ ½ n σ³ and λ ~ 1/(nσ²) give λ = σ/(2φ) (eqs. nulambda, lambdaAL).
+    let lambda = sigma / (2.0 * phi);
+    let height = lambda / b;
+    let volume = height.powi(3) / 4.0;
+    // φ = 2N(σ/h)³ (eq. Nlambda).
+    let particles = phi * height.powi(3) / (2.0 * sigma.powi(3));
+    // Exact: n = 6φ/(πσ³) and the mean free path of sec. IV, λ = 1/(√2 π n σ²).
+    let n_exact = 6.0 * phi / (PI * sigma.powi(3));
+    let lambda_exact = 1.0 / (std::f64::consts::SQRT_2 * PI * n_exact * sigma * sigma);
+    let height_exact = lambda_exact / b;
+    let particles_exact = n_exact * height_exact.powi(3) / 4.0;
+    let omega = 2.0 * PI * frequency;
+    let gamma = amplitude * omega * omega;
+    Ok(Estimate {
+        sigma,
+        mass,
+        alpha,
+        phi,
+        b,
+        lambda,
+        height,
+        volume,
+        particles,
+        lambda_exact,
+        height_exact,
+        particles_exact,
+        omega,
+        gamma: gamma / g,
+        speed: (gamma * height).sqrt(),
+        steel_mass_from_density: 7850.0 * PI / 6.0 * sigma.powi(3),
+    })
+}
+
+pub fn run(a: &ExperimentArgs) -> Result<()> {
+    let e = estimate(a)?;
+    if a.format == Format::Json {
+        let v = json!({
+            "units": "SI (m, kg, s)",
+            "sigma": e.sigma, "mass": e.mass, "alpha": e.alpha, "phi": e.phi, "b": e.b,
+            "mean_free_path": e.lambda, "height": e.height,
+            "box": [e.height / 2.0, e.height / 2.0, e.height], "volume": e.volume,
+            "particles": e.particles,
+            "exact_mean_free_path": e.lambda_exact, "exact_height": e.height_exact,
+            "exact_particles": e.particles_exact,
+            "angular_frequency": e.omega, "gamma_over_g": e.gamma, "speed": e.speed,
+            "steel_mass_from_density": e.steel_mass_from_density,
+        });
+        println!("{}", serde_json::to_string_pretty(&v)?);
+        return Ok(());
+    }
+    println!("Laboratory estimate of VGK14 sec. V (SI units)");
+    println!(
+        "  material: sigma = {} m, m = {} kg, alpha = {}",
+        e.sigma, e.mass, e.alpha
+    );
+    println!("  packing fraction phi = {}, B = lambda/h = {}", e.phi, e.b);
+    println!();
+    println!("Dimensions (paper's estimate: phi ~ n sigma^3 / 2, lambda ~ 1/(n sigma^2)):");
+    println!(
+        "  lambda = sigma/(2 phi)                    = {:.6} m   (eqs. nulambda, lambdaAL)",
+        e.lambda
+    );
+    println!(
+        "  h      = lambda/B                         = {:.6} m   (eq. Lbound: h >~ 5e-2/B m)",
+        e.height
+    );
+    println!(
+        "  box    = (h/2) x (h/2) x h, V = h^3/4     = {:.6} m^3 (the paper writes L^3/4)",
+        e.volume
+    );
+    println!(
+        "  N      = phi h^3/(2 sigma^3)              = {:.4e}   (eq. Nlambda: N >~ 6e2/B^3)",
+        e.particles
+    );
+    println!();
+    println!(
+        "Dimensions with the exact definitions (n = 6 phi/(pi sigma^3), lambda = 1/(sqrt2 pi n sigma^2), sec. IV):"
+    );
+    println!("  lambda = sigma/(6 sqrt2 phi)              = {:.6} m", e.lambda_exact);
+    println!("  h      = lambda/B                         = {:.6} m", e.height_exact);
+    println!(
+        "  N      = n h^3/4                          = {:.4e}",
+        e.particles_exact
+    );
+    println!();
+    println!(
+        "Energy input (sec. V.B), wall amplitude A = {} m, frequency f = {} Hz:",
+        a.amplitude, a.frequency
+    );
+    println!("  omega  = 2 pi f                           = {:.4} rad/s", e.omega);
+    println!(
+        "  Gamma/g = A omega^2 / g                   = {:.4}   (g = {} m/s^2; the paper states 23)",
+        e.gamma, a.g
+    );
+    println!(
+        "  v      ~ sqrt(A omega^2 h)                = {:.4} m/s (paper's h; the paper states ~10 m/s)",
+        e.speed
+    );
+    println!();
+    println!("Notes:");
+    println!("  - the paper's lambda ~ 1/(n sigma^2) is an order-of-magnitude estimate; with the exact mean free");
+    println!(
+        "    path the same B needs a {:.1} times smaller h and {:.0} times fewer balls.",
+        e.height / e.height_exact,
+        e.particles / e.particles_exact
+    );
+    println!(
+        "  - a steel ball (7850 kg/m^3) of this diameter weighs {:.3e} kg; the paper's m = 2.83e-5 kg would be",
+        e.steel_mass_from_density
+    );
+    println!(
+        "    a {:.2} mm ball. The mass sets the time scale, not the dimensions.",
+        1e3 * (6.0 * e.mass / (7850.0 * PI)).cbrt()
+    );
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn paper() -> ExperimentArgs {
+        ExperimentArgs {
+            material: "steel".into(),
+            sigma: None,
+            mass: None,
+            alpha: None,
+            phi: 0.01,
+            b: 0.1,
+            amplitude: 1e-3,
+            frequency: 80.0,
+            g: 9.81,
+            format: Format::Json,
+        }
+    }
+
+    #[test]
+    fn reproduces_the_papers_numbers() {
+        let e = estimate(&paper()).unwrap();
+        assert!((e.height - 0.5).abs() < 1e-12, "h = {}", e.height);
+        assert!((e.particles - 6.25e5).abs() < 1.0, "N = {}", e.particles);
+        assert!((e.speed - 11.24).abs() < 0.01, "v = {}", e.speed);
+        // Γ/g = (2π·80)²·1e-3/9.81 = 25.76, not the paper's 23.
+        assert!((e.gamma - 25.76).abs() < 0.01, "Γ/g = {}", e.gamma);
+    }
+}
