@@ -14,28 +14,28 @@ pub struct ExperimentArgs {
     #[arg(long, default_value = "steel")]
     pub material: String,
     /// Ball diameter sigma in metres (overrides the material's).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub sigma: Option<f64>,
     /// Ball mass in kilograms (overrides the material's).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub mass: Option<f64>,
     /// Coefficient of restitution (overrides the material's; reported only).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub alpha: Option<f64>,
     /// Packing fraction phi.
-    #[arg(long, default_value_t = 0.01)]
+    #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
     pub phi: f64,
     /// B = lambda/h, the mean free path over the height.
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = 0.1, allow_hyphen_values = true)]
     pub b: f64,
     /// Wall vibration amplitude A in metres.
-    #[arg(long, default_value_t = 1e-3)]
+    #[arg(long, default_value_t = 1e-3, allow_hyphen_values = true)]
     pub amplitude: f64,
     /// Wall vibration frequency f in hertz.
-    #[arg(long, default_value_t = 80.0)]
+    #[arg(long, default_value_t = 80.0, allow_hyphen_values = true)]
     pub frequency: f64,
     /// Gravitational acceleration g in m/s^2.
-    #[arg(long, default_value_t = 9.81)]
+    #[arg(long, default_value_t = 9.81, allow_hyphen_values = true)]
     pub g: f64,
     /// Output format (table or json).
     #[arg(long, value_enum, default_value = "table")]

@@ -144,13 +144,13 @@ pub struct MarginalArgs {
     #[arg(long, default_value = "0.5:2:7", value_parser = values::omega, allow_hyphen_values = true)]
     pub omega: values::Values,
     /// Lower end of the mass ratios scanned for sign changes of Lambda.
-    #[arg(long, default_value_t = 0.01)]
+    #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
     pub mu_min: f64,
     /// Upper end of the scan.
-    #[arg(long, default_value_t = 100.0)]
+    #[arg(long, default_value_t = 100.0, allow_hyphen_values = true)]
     pub mu_max: f64,
     /// Log-spaced scan points (neighbours are refined by Brent's method).
-    #[arg(long, default_value_t = 400)]
+    #[arg(long, default_value_t = 400, allow_hyphen_values = true)]
     pub points: usize,
     #[command(flatten)]
     pub common: Common,
@@ -161,10 +161,10 @@ pub struct ProfileArgs {
     #[command(flatten)]
     pub point: PointArgs,
     /// Wall temperature ratio T+/T-.
-    #[arg(long, default_value_t = 5.0)]
+    #[arg(long, default_value_t = 5.0, allow_hyphen_values = true)]
     pub t_ratio: f64,
     /// Wall separation h in mean free paths of the mean density.
-    #[arg(long, default_value_t = 15.0)]
+    #[arg(long, default_value_t = 15.0, allow_hyphen_values = true)]
     pub h: f64,
     /// Number of equally spaced positions from y = -h/2 to h/2.
     #[arg(long, default_value_t = 31, value_parser = clap::value_parser!(u32).range(2..))]
