@@ -6,6 +6,7 @@ mod experiment;
 mod figures;
 mod output;
 mod run_cmd;
+mod sweep_cmd;
 mod table;
 mod theory_cmd;
 mod values;
@@ -48,6 +49,8 @@ enum Command {
     Theory(theory_cmd::TheoryCommand),
     /// Run one simulation from a TOML input: profiles.csv and summary.json in --out.
     Run(run_cmd::RunArgs),
+    /// Many runs from one sweep file, on all cores, resumable: points/<id>/ and results.csv.
+    Sweep(sweep_cmd::SweepArgs),
     /// The laboratory set-up of the paper's sec. V: dimensions, number of balls, wall
     /// acceleration and speed, with every formula and the paper's rounded numbers beside them.
     Experiment(experiment::ExperimentArgs),
@@ -83,6 +86,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Theory(cmd) => theory_cmd::run(cmd, &command_line()),
         Command::Run(args) => run_cmd::run(args),
+        Command::Sweep(args) => sweep_cmd::run(args),
         Command::Experiment(args) => experiment::run(args),
         Command::Bench(cmd) => bench::run(cmd),
     };

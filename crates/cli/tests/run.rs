@@ -227,8 +227,15 @@ fn examples_are_valid_inputs() {
         let path = entry.unwrap().path();
         if path.extension().is_some_and(|e| e == "toml") {
             let text = std::fs::read_to_string(&path).unwrap();
-            let config = granseg_core::Config::from_toml(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-            granseg_core::Parameters::new(&config).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            if text.contains("[sweep]") {
+                let file = granseg_sim::sweep::SweepFile::from_toml(&text)
+                    .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+                file.points().unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            } else {
+                let config =
+                    granseg_core::Config::from_toml(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+                granseg_core::Parameters::new(&config).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            }
             count += 1;
         }
     }

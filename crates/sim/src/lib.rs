@@ -6,5 +6,6 @@
 //! in order, so the numbers do not depend on the number of threads.
 
 mod run;
+pub mod sweep;
 
 pub use run::{run, Observer, Outcome, Run, RunError};

@@ -1,0 +1,111 @@
+//! `granseg sweep sweep.toml --out DIR`: many runs, in parallel, resumable.
+
+use crate::UsageError;
+use anyhow::Result;
+use clap::Args;
+use granseg_sim::sweep::{self, SweepFile, SweepObserver, SweepOptions};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+pub const SWEEP_HELP: &str = "\
+A sweep file holds a [sweep] table and a [base] table; [base] is a whole `granseg run` input
+(see `granseg run --help`). In [sweep]:
+
+  seed = 1                   each point's seed is derived from this and the point itself,
+                             so adding points never changes the others
+  cases = [\"I\", \"II\"]        default: base.case
+  engines = [\"dsmc\", \"md\"]   default: base.engine
+  [sweep.vary]               the product of every list or range start:end:count
+  \"impurity.mu\" = [0.5, 2.0]
+  \"gas.alpha\" = \"0.7:0.9:3\"
+  points = [{ \"gas.alpha\" = 0.9, \"impurity.alpha0\" = 0.9 }, ...]   instead of [sweep.vary]
+
+Every point is checked before anything runs. Each finished point is written atomically to
+DIR/points/<id>/ (profiles.csv, summary.json); rerunning the same sweep skips them, so an
+interrupted sweep loses only the points in flight. DIR/results.csv merges every finished point.
+`--shard I/N` runs only the points with index = I (mod N), for a batch scheduler's job array.";
+
+#[derive(Debug, Args)]
+#[command(after_long_help = SWEEP_HELP)]
+pub struct SweepArgs {
+    /// Sweep file (TOML); see --help.
+    pub input: PathBuf,
+    /// Output folder.
+    #[arg(long, default_value = "granseg-sweep")]
+    pub out: PathBuf,
+    /// Points run at the same time (default: all cores); results do not depend on it.
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Run only shard I of N (points with index = I mod N), e.g. 0/4.
+    #[arg(long)]
+    pub shard: Option<String>,
+    /// No progress bar and no log lines.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+fn parse_shard(text: &str) -> Result<(usize, usize)> {
+    let bad = || UsageError(format!("--shard = '{text}' must be I/N with 0 <= I < N"));
+    let (i, n) = text.split_once('/').ok_or_else(bad)?;
+    let (i, n): (usize, usize) = (
+        i.trim().parse().map_err(|_| bad())?,
+        n.trim().parse().map_err(|_| bad())?,
+    );
+    if n == 0 || i >= n {
+        return Err(bad().into());
+    }
+    Ok((i, n))
+}
+
+struct Reporter {
+    bar: Option<ProgressBar>,
+    quiet: bool,
+}
+
+impl SweepObserver for Reporter {
+    fn point_done(&self, done: usize, running: usize, total: usize, label: &str, seconds: f64) {
+        if let Some(bar) = &self.bar {
+            bar.set_length(total as u64);
+            bar.set_position(done as u64);
+            bar.set_message(format!("{running} running"));
+        } else if !self.quiet {
+            eprintln!("[granseg] point {done}/{total} ({running} running, {seconds:.1} s): {label}");
+        }
+    }
+}
+
+pub fn run(args: &SweepArgs) -> Result<()> {
+    let name = args.input.display();
+    let text = std::fs::read_to_string(&args.input).map_err(|e| UsageError(format!("{name}: {e}")))?;
+    let file = SweepFile::from_toml(&text).map_err(|e| UsageError(format!("{name}: {e}")))?;
+    let points = file.points().map_err(|e| UsageError(format!("{name}: {e}")))?;
+    let shard = args.shard.as_deref().map(parse_shard).transpose()?;
+    if args.jobs == Some(0) {
+        return Err(UsageError("--jobs = 0 is outside the allowed range [1, inf)".into()).into());
+    }
+    let bar = (!args.quiet && std::io::stderr().is_terminal()).then(|| {
+        let bar = ProgressBar::new(points.len() as u64);
+        bar.set_style(
+            ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} points, {msg}, eta {eta}")
+                .expect("valid template")
+                .progress_chars("=> "),
+        );
+        bar
+    });
+    let reporter = Reporter { bar, quiet: args.quiet };
+    std::fs::create_dir_all(&args.out)?;
+    crate::output::write_atomically(&args.out.join("sweep.toml"), |w| w.write_all(text.as_bytes()))?;
+    let options = SweepOptions { jobs: args.jobs, shard };
+    let summaries = sweep::execute(&points, &args.out, options, &reporter).map_err(|e| anyhow::anyhow!("{e}"))?;
+    if let Some(bar) = &reporter.bar {
+        bar.finish_and_clear();
+    }
+    let finished = summaries.iter().filter(|s| s.is_some()).count();
+    println!(
+        "{finished} of {} points finished; wrote {}/results.csv",
+        points.len(),
+        args.out.display()
+    );
+    Ok(())
+}

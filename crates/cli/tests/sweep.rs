@@ -1,0 +1,126 @@
+//! `granseg sweep`: parallel equals serial, an interrupted sweep resumes to the same numbers,
+//! bad sweep files are refused before anything starts.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn granseg(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_granseg"))
+        .args(args)
+        .output()
+        .expect("run granseg")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("granseg-sweep-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+const SWEEP: &str = r#"
+[sweep]
+seed = 11
+cases = ["I", "II"]
+[sweep.vary]
+"impurity.mu" = [0.5, 2.0]
+[base]
+engine = "dsmc"
+case = "I"
+[base.gas]
+alpha = 0.9
+[base.impurity]
+alpha0 = 0.9
+mu = 1.0
+omega = 1.0
+[base.geometry]
+h = 8.0
+t_ratio = 3.0
+[base.run]
+particles = 1000
+warmup = 4
+sample = 6
+replicas = 2
+"#;
+
+/// results.csv without the wall-time column (the only one that may differ between runs).
+fn results(dir: &Path) -> Vec<String> {
+    let text = std::fs::read_to_string(dir.join("results.csv")).unwrap();
+    let mut rows: Vec<String> = text.lines().filter(|l| !l.starts_with('#')).map(String::from).collect();
+    let header: Vec<&str> = rows[0].split(',').collect();
+    let wall = header.iter().position(|c| *c == "wall_seconds").unwrap();
+    for row in rows.iter_mut() {
+        let mut cells: Vec<&str> = row.split(',').collect();
+        cells.remove(wall);
+        *row = cells.join(",");
+    }
+    rows
+}
+
+fn sweep(input: &Path, out: &Path, extra: &[&str]) {
+    let mut args = vec!["sweep", input.to_str().unwrap(), "--out", out.to_str().unwrap()];
+    args.extend_from_slice(extra);
+    let o = granseg(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn parallel_serial_and_resumed_sweeps_agree() {
+    let dir = scratch("agree");
+    let input = dir.join("sweep.toml");
+    std::fs::write(&input, SWEEP).unwrap();
+    let (serial, parallel, resumed) = (dir.join("serial"), dir.join("parallel"), dir.join("resumed"));
+    sweep(&input, &serial, &["--jobs", "1"]);
+    sweep(&input, &parallel, &["--jobs", "2"]);
+    let rows = results(&serial);
+    assert_eq!(rows.len(), 1 + 4, "header + 2 mass ratios x 2 cases");
+    assert_eq!(rows, results(&parallel));
+    // An interrupted sweep: half of the points done (one shard), then the whole sweep again.
+    sweep(&input, &resumed, &["--shard", "0/2"]);
+    assert_eq!(results(&resumed).len(), 1 + 2);
+    let before: Vec<_> = std::fs::read_dir(resumed.join("points"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    sweep(&input, &resumed, &[]);
+    assert_eq!(results(&resumed), rows, "resumed sweep = uninterrupted sweep");
+    for p in before {
+        assert!(p.join("summary.json").exists(), "finished points are kept");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn bad_sweep_files_are_refused_before_anything_starts() {
+    let dir = scratch("bad");
+    let cases = [
+        (
+            SWEEP.replace("\"impurity.mu\"", "\"impurity.mass\""),
+            "unknown field `mass`",
+        ),
+        (
+            SWEEP.replace("[0.5, 2.0]", "[0.5, -2.0]"),
+            "impurity.mu = -2 is outside the allowed range",
+        ),
+        (
+            SWEEP.replace("seed = 11", "seed = 11\nrepeats = 3"),
+            "unknown field `repeats`",
+        ),
+        (
+            SWEEP.replace("cases = [\"I\", \"II\"]", "cases = [\"III\"]"),
+            "case = \"III\"",
+        ),
+    ];
+    for (text, expected) in cases {
+        let input = dir.join("sweep.toml");
+        std::fs::write(&input, text).unwrap();
+        let out = dir.join("out");
+        let o = granseg(&["sweep", input.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{stderr}");
+        assert!(stderr.contains(expected), "{stderr}");
+        assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+        assert!(!out.exists(), "nothing may start for a bad sweep file");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -1,0 +1,476 @@
+//! Parameter sweeps: a base input, the parameters to vary (their product, or an explicit
+//! list of points), the cases and the engines. Each point gets a seed derived from the sweep
+//! seed and the point itself (so adding points never changes the others), runs in its own
+//! folder, written atomically when it ends; a rerun skips finished points.
+//!
+//! ```toml
+//! [sweep]
+//! seed = 1
+//! cases = ["I", "II"]          # default: the base input's case
+//! engines = ["dsmc"]           # default: the base input's engine
+//! [sweep.vary]                 # product of lists or ranges "start:end:count"
+//! "impurity.mu" = [0.5, 2.0]
+//! "gas.alpha" = "0.7:0.9:3"
+//! # or an explicit list instead of [sweep.vary]:
+//! # points = [{ "gas.alpha" = 0.9, "impurity.alpha0" = 0.9 }]
+//!
+//! [base]                       # a whole `granseg run` input
+//! engine = "dsmc"
+//! ...
+//! ```
+
+use granseg_core::{output, Config, Parameters};
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::fmt;
+use std::path::Path;
+
+/// A sweep file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepFile {
+    pub sweep: SweepTable,
+    pub base: toml::Table,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepTable {
+    #[serde(default = "one")]
+    pub seed: u64,
+    pub cases: Option<Vec<String>>,
+    pub engines: Option<Vec<String>>,
+    #[serde(default)]
+    pub vary: BTreeMap<String, toml::Value>,
+    pub points: Option<Vec<BTreeMap<String, toml::Value>>>,
+}
+
+fn one() -> u64 {
+    1
+}
+
+/// A sweep file that cannot be used: the key and why.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepError(pub String);
+
+impl fmt::Display for SweepError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for SweepError {}
+
+/// One point of a sweep, ready to run.
+#[derive(Debug, Clone)]
+pub struct Point {
+    /// Stable identifier (also the folder name).
+    pub id: String,
+    /// The assignments that define it, as "key = value" in key order.
+    pub label: String,
+    pub params: Parameters,
+}
+
+/// 64-bit FNV-1a: a hash that is the same on every machine and version.
+fn fnv1a(text: &str) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    h
+}
+
+/// The values of one varied key: a list of numbers or a range "start:end:count".
+fn values(key: &str, v: &toml::Value) -> Result<Vec<toml::Value>, SweepError> {
+    match v {
+        toml::Value::Array(items) => Ok(items.clone()),
+        toml::Value::String(s) if s.split(':').count() == 3 => {
+            let parts: Vec<&str> = s.split(':').collect();
+            let bad = || {
+                SweepError(format!(
+                    "sweep.vary.\"{key}\" = \"{s}\": a range is start:end:count with count >= 1"
+                ))
+            };
+            let (a, b): (f64, f64) = (
+                parts[0].trim().parse().map_err(|_| bad())?,
+                parts[1].trim().parse().map_err(|_| bad())?,
+            );
+            let n: usize = parts[2].trim().parse().map_err(|_| bad())?;
+            if n == 0 {
+                return Err(bad());
+            }
+            Ok((0..n)
+                .map(|i| {
+                    toml::Value::Float(if n == 1 {
+                        a
+                    } else {
+                        a + (b - a) * i as f64 / (n - 1) as f64
+                    })
+                })
+                .collect())
+        }
+        other => Ok(vec![other.clone()]),
+    }
+}
+
+/// Set a dotted key ("impurity.mu") in a TOML table.
+fn set(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<(), SweepError> {
+    let mut parts: Vec<&str> = key.split('.').collect();
+    let last = parts
+        .pop()
+        .filter(|s| !s.is_empty())
+        .ok_or_else(|| SweepError(format!("sweep key \"{key}\" is empty")))?;
+    let mut t = table;
+    for p in parts {
+        t = t
+            .entry(p.to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+            .as_table_mut()
+            .ok_or_else(|| SweepError(format!("sweep key \"{key}\": \"{p}\" is not a table of the input")))?;
+    }
+    t.insert(last.to_string(), value);
+    Ok(())
+}
+
+/// Every assignment set: the product of `vary`, or the explicit `points`.
+fn assignments(s: &SweepTable) -> Result<Vec<Vec<(String, toml::Value)>>, SweepError> {
+    if let Some(points) = &s.points {
+        if !s.vary.is_empty() {
+            return Err(SweepError(
+                "sweep: give either sweep.vary or sweep.points, not both".into(),
+            ));
+        }
+        return Ok(points
+            .iter()
+            .map(|p| p.iter().map(|(k, v)| (k.clone(), v.clone())).collect())
+            .collect());
+    }
+    let mut sets: Vec<Vec<(String, toml::Value)>> = vec![Vec::new()];
+    for (key, v) in &s.vary {
+        let vals = values(key, v)?;
+        sets = sets
+            .into_iter()
+            .flat_map(|set| {
+                vals.iter().map(move |val| {
+                    let mut next = set.clone();
+                    next.push((key.clone(), val.clone()));
+                    next
+                })
+            })
+            .collect();
+    }
+    Ok(sets)
+}
+
+fn show(v: &toml::Value) -> String {
+    match v {
+        toml::Value::String(s) => s.clone(),
+        other => other.to_string(),
+    }
+}
+
+impl SweepFile {
+    /// Parse a sweep file (unknown keys are errors).
+    pub fn from_toml(text: &str) -> Result<Self, SweepError> {
+        toml::from_str(text).map_err(|e| SweepError(e.message().replace('\n', " ").trim().to_string()))
+    }
+
+    /// Every point, validated: an unknown key or a value out of range is an error naming the
+    /// key, before anything runs.
+    pub fn points(&self) -> Result<Vec<Point>, SweepError> {
+        let base_case = self.base.get("case").map(show);
+        let base_engine = self.base.get("engine").map(show);
+        let cases: Vec<String> = self
+            .sweep
+            .cases
+            .clone()
+            .or(base_case.map(|c| vec![c]))
+            .unwrap_or_default();
+        let engines: Vec<String> = self
+            .sweep
+            .engines
+            .clone()
+            .or(base_engine.map(|e| vec![e]))
+            .unwrap_or_default();
+        let mut out = Vec::new();
+        for engine in &engines {
+            for case in &cases {
+                for set in assignments(&self.sweep)? {
+                    let mut table = self.base.clone();
+                    table.insert("engine".into(), toml::Value::String(engine.clone()));
+                    table.insert("case".into(), toml::Value::String(case.clone()));
+                    let mut label = format!("engine = {engine}, case = {case}");
+                    for (k, v) in &set {
+                        set_checked(&mut table, k, v.clone())?;
+                        label.push_str(&format!(", {k} = {}", show(v)));
+                    }
+                    let seed = fnv1a(&format!("{}|{label}", self.sweep.seed));
+                    table.insert("seed".into(), toml::Value::Integer((seed >> 1) as i64));
+                    let text = toml::to_string(&table).map_err(|e| SweepError(e.to_string()))?;
+                    let config =
+                        Config::from_toml(&text).map_err(|e| SweepError(format!("point [{label}]: {}", e.message)))?;
+                    let params = Parameters::new(&config).map_err(|e| SweepError(format!("point [{label}]: {e}")))?;
+                    out.push(Point {
+                        id: format!("{engine}-{case}-{:016x}", fnv1a(&label)),
+                        label,
+                        params,
+                    });
+                }
+            }
+        }
+        if out.is_empty() {
+            return Err(SweepError(
+                "sweep: no points (give base.case and base.engine, or sweep.cases and sweep.engines)".into(),
+            ));
+        }
+        Ok(out)
+    }
+}
+
+fn set_checked(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<(), SweepError> {
+    if key == "seed" || key == "engine" || key == "case" {
+        return Err(SweepError(format!(
+            "sweep key \"{key}\": use sweep.seed, sweep.engines or sweep.cases"
+        )));
+    }
+    set(table, key, value)
+}
+
+/// What a caller sees of a sweep in progress.
+pub trait SweepObserver: Sync {
+    /// A point finished (or was found finished): counts so far.
+    fn point_done(&self, done: usize, running: usize, total: usize, label: &str, seconds: f64);
+}
+
+/// How to run a sweep.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct SweepOptions {
+    /// Worker threads (default: all cores).
+    pub jobs: Option<usize>,
+    /// Only the points with index ≡ i (mod n): (i, n).
+    pub shard: Option<(usize, usize)>,
+}
+
+struct Quiet;
+
+impl crate::Observer for Quiet {
+    fn progress(&self, _: u64, _: u64, _: &str) {}
+    fn message(&self, _: &str) {}
+}
+
+/// Run one point into `dir/points/<id>` (atomically: a temporary folder renamed at the end).
+fn run_point(point: &Point, dir: &Path) -> Result<serde_json::Value, Box<dyn std::error::Error + Send + Sync>> {
+    let outcome = crate::Run::new(&point.params)?.execute(&Quiet)?;
+    let mut summary = outcome.summary;
+    summary["point"] = serde_json::json!({"id": point.id, "label": point.label});
+    let tmp = dir.join("points").join(format!(".{}.tmp", point.id));
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir_all(&tmp)?;
+    output::write_profiles(&tmp.join("profiles.csv"), &point.params, &outcome.analysis)?;
+    output::write_summary(&tmp.join("summary.json"), &summary)?;
+    std::fs::rename(&tmp, dir.join("points").join(&point.id))?;
+    Ok(summary)
+}
+
+fn finished(point: &Point, dir: &Path) -> Option<serde_json::Value> {
+    let text = std::fs::read_to_string(dir.join("points").join(&point.id).join("summary.json")).ok()?;
+    serde_json::from_str(&text).ok()
+}
+
+/// Run every point of `points` (of this shard) that has no finished folder in `dir`, in
+/// parallel, then write `dir/results.csv` from every finished point. Returns the summaries of
+/// the finished points, in point order (None for points not finished, e.g. other shards').
+pub fn execute(
+    points: &[Point],
+    dir: &Path,
+    options: SweepOptions,
+    observer: &dyn SweepObserver,
+) -> Result<Vec<Option<serde_json::Value>>, Box<dyn std::error::Error + Send + Sync>> {
+    use rayon::prelude::*;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    std::fs::create_dir_all(dir.join("points"))?;
+    let mine: Vec<usize> = (0..points.len())
+        .filter(|i| options.shard.is_none_or(|(k, n)| i % n == k))
+        .collect();
+    let total = mine.len();
+    let done = AtomicUsize::new(0);
+    let running = AtomicUsize::new(0);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(options.jobs.unwrap_or(0))
+        .build()?;
+    let results: Vec<Result<(), String>> = pool.install(|| {
+        mine.par_iter()
+            .map(|&i| {
+                let p = &points[i];
+                if finished(p, dir).is_some() {
+                    let d = done.fetch_add(1, Ordering::SeqCst) + 1;
+                    observer.point_done(
+                        d,
+                        running.load(Ordering::SeqCst),
+                        total,
+                        &format!("{} (already done)", p.label),
+                        0.0,
+                    );
+                    return Ok(());
+                }
+                running.fetch_add(1, Ordering::SeqCst);
+                let start = std::time::Instant::now();
+                let r = run_point(p, dir)
+                    .map(|_| ())
+                    .map_err(|e| format!("point [{}]: {e}", p.label));
+                running.fetch_sub(1, Ordering::SeqCst);
+                let d = done.fetch_add(1, Ordering::SeqCst) + 1;
+                observer.point_done(
+                    d,
+                    running.load(Ordering::SeqCst),
+                    total,
+                    &p.label,
+                    start.elapsed().as_secs_f64(),
+                );
+                r
+            })
+            .collect()
+    });
+    if let Some(Err(e)) = results.into_iter().find(|r| r.is_err()) {
+        return Err(e.into());
+    }
+    let summaries: Vec<Option<serde_json::Value>> = points.iter().map(|p| finished(p, dir)).collect();
+    write_results(&dir.join("results.csv"), points, &summaries)?;
+    Ok(summaries)
+}
+
+/// The columns of `results.csv`.
+pub const RESULT_COLUMNS: [&str; 21] = [
+    "id",
+    "engine",
+    "case",
+    "dim",
+    "alpha",
+    "alpha0",
+    "mu",
+    "omega",
+    "h",
+    "t_ratio",
+    "particles",
+    "chi",
+    "chi_err",
+    "lambda",
+    "lambda_err",
+    "chi_theory",
+    "lambda_theory",
+    "heat_flux_spread",
+    "pyy_spread",
+    "wall_seconds",
+    "label",
+];
+
+fn write_results(path: &Path, points: &[Point], summaries: &[Option<serde_json::Value>]) -> std::io::Result<()> {
+    output::write_atomically(path, |w| {
+        writeln!(
+            w,
+            "# granseg {} sweep results: one row per finished point",
+            env!("CARGO_PKG_VERSION")
+        )?;
+        writeln!(w, "# {}", granseg_core::UNITS)?;
+        writeln!(
+            w,
+            "# chi_theory, lambda_theory: the kinetic theory for the point's case (empty: none)"
+        )?;
+        let mut csv = csv::Writer::from_writer(w);
+        csv.write_record(RESULT_COLUMNS)?;
+        for (p, s) in points.iter().zip(summaries) {
+            let Some(s) = s else { continue };
+            let num = |v: &serde_json::Value| v.as_f64().map_or(String::new(), |x| format!("{x}"));
+            let m = &p.params.mechanics;
+            csv.write_record([
+                p.id.clone(),
+                p.params.engine.name().to_string(),
+                p.params.case.name().to_string(),
+                m.dim.get().to_string(),
+                format!("{}", m.alpha),
+                format!("{}", m.alpha0),
+                format!("{}", m.mu),
+                format!("{}", m.omega),
+                format!("{}", p.params.h),
+                format!("{}", p.params.t_ratio),
+                p.params.particles.to_string(),
+                num(&s["chi"]),
+                num(&s["chi_err"]),
+                num(&s["lambda"]),
+                num(&s["lambda_err"]),
+                num(&s["theory"]["chi"]),
+                num(&s["theory"]["lambda"]),
+                num(&s["heat_flux_spread"]),
+                num(&s["pyy_spread"]),
+                num(&s["wall_seconds"]),
+                p.label.clone(),
+            ])?;
+        }
+        csv.flush()
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const FILE: &str = r#"
+[sweep]
+seed = 5
+cases = ["I", "II"]
+[sweep.vary]
+"impurity.mu" = [0.5, 2.0]
+"gas.alpha" = "0.8:0.9:2"
+[base]
+engine = "dsmc"
+case = "I"
+[base.gas]
+alpha = 0.9
+[base.impurity]
+alpha0 = 0.9
+mu = 2.0
+omega = 1.0
+[base.geometry]
+h = 10.0
+t_ratio = 3.0
+[base.run]
+particles = 1000
+warmup = 1
+sample = 2
+"#;
+
+    #[test]
+    fn product_of_cases_and_values_with_stable_seeds() {
+        let s = SweepFile::from_toml(FILE).unwrap();
+        let points = s.points().unwrap();
+        assert_eq!(points.len(), 2 * 2 * 2);
+        let ids: std::collections::BTreeSet<_> = points.iter().map(|p| p.id.clone()).collect();
+        assert_eq!(ids.len(), 8, "ids are distinct");
+        // Adding a value changes neither the ids nor the seeds of the existing points.
+        let more = SweepFile::from_toml(&FILE.replace("[0.5, 2.0]", "[0.5, 2.0, 4.0]"))
+            .unwrap()
+            .points()
+            .unwrap();
+        for p in &points {
+            let q = more.iter().find(|q| q.id == p.id).expect("same id");
+            assert_eq!(q.params.seed, p.params.seed);
+        }
+    }
+
+    #[test]
+    fn bad_keys_and_values_name_the_key() {
+        let e = SweepFile::from_toml(&FILE.replace("\"impurity.mu\"", "\"impurity.mass\""))
+            .unwrap()
+            .points()
+            .unwrap_err();
+        assert!(e.0.contains("unknown field `mass`"), "{e}");
+        let e = SweepFile::from_toml(&FILE.replace("[0.5, 2.0]", "[0.5, -2.0]"))
+            .unwrap()
+            .points()
+            .unwrap_err();
+        assert!(e.0.contains("impurity.mu = -2 is outside the allowed range"), "{e}");
+        let e = SweepFile::from_toml(&FILE.replace("seed = 5", "seed = 5\nbogus = 1")).unwrap_err();
+        assert!(e.0.contains("unknown field `bogus`"), "{e}");
+    }
+}
