@@ -5,6 +5,8 @@ mod bench;
 mod experiment;
 mod figures;
 mod output;
+mod plot;
+mod reproduce;
 mod run_cmd;
 mod sweep_cmd;
 mod table;
@@ -49,6 +51,9 @@ enum Command {
     Theory(theory_cmd::TheoryCommand),
     /// Run one simulation from a TOML input: profiles.csv and summary.json in --out.
     Run(run_cmd::RunArgs),
+    /// Reproduce the paper's Figs. 1-4: simulations (DSMC; MD too with --full) against the
+    /// theory, as SVG/PNG figures, CSV data and REPORT.md/REPORT.html. Default: --quick.
+    Reproduce(reproduce::ReproduceArgs),
     /// Many runs from one sweep file, on all cores, resumable: points/<id>/ and results.csv.
     Sweep(sweep_cmd::SweepArgs),
     /// The laboratory set-up of the paper's sec. V: dimensions, number of balls, wall
@@ -86,6 +91,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Theory(cmd) => theory_cmd::run(cmd, &command_line()),
         Command::Run(args) => run_cmd::run(args),
+        Command::Reproduce(args) => reproduce::run(args),
         Command::Sweep(args) => sweep_cmd::run(args),
         Command::Experiment(args) => experiment::run(args),
         Command::Bench(cmd) => bench::run(cmd),

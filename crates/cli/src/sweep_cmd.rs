@@ -97,15 +97,24 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     std::fs::create_dir_all(&args.out)?;
     crate::output::write_atomically(&args.out.join("sweep.toml"), |w| w.write_all(text.as_bytes()))?;
     let options = SweepOptions { jobs: args.jobs, shard };
-    let summaries = sweep::execute(&points, &args.out, options, &reporter).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let report = sweep::execute(&points, &args.out, options, &reporter).map_err(|e| anyhow::anyhow!("{e}"))?;
     if let Some(bar) = &reporter.bar {
         bar.finish_and_clear();
     }
-    let finished = summaries.iter().filter(|s| s.is_some()).count();
+    let finished = report.summaries.iter().filter(|s| s.is_some()).count();
     println!(
         "{finished} of {} points finished; wrote {}/results.csv",
         points.len(),
         args.out.display()
     );
+    if !report.failures.is_empty() {
+        for f in &report.failures {
+            eprintln!("error: {f}");
+        }
+        anyhow::bail!(
+            "{} points failed (rerun the sweep to retry them)",
+            report.failures.len()
+        );
+    }
     Ok(())
 }

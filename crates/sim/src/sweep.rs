@@ -278,15 +278,25 @@ fn finished(point: &Point, dir: &Path) -> Option<serde_json::Value> {
     serde_json::from_str(&text).ok()
 }
 
+/// What a sweep produced.
+#[derive(Debug, Clone)]
+pub struct SweepReport {
+    /// The summary of every finished point, in point order (None: not finished, e.g. another
+    /// shard's, or failed).
+    pub summaries: Vec<Option<serde_json::Value>>,
+    /// The points that failed (label: error); the others still ran and were written.
+    pub failures: Vec<String>,
+}
+
 /// Run every point of `points` (of this shard) that has no finished folder in `dir`, in
-/// parallel, then write `dir/results.csv` from every finished point. Returns the summaries of
-/// the finished points, in point order (None for points not finished, e.g. other shards').
+/// parallel, then write `dir/results.csv` from every finished point. A point that fails is
+/// reported and does not stop the others.
 pub fn execute(
     points: &[Point],
     dir: &Path,
     options: SweepOptions,
     observer: &dyn SweepObserver,
-) -> Result<Vec<Option<serde_json::Value>>, Box<dyn std::error::Error + Send + Sync>> {
+) -> Result<SweepReport, Box<dyn std::error::Error + Send + Sync>> {
     use rayon::prelude::*;
     use std::sync::atomic::{AtomicUsize, Ordering};
     std::fs::create_dir_all(dir.join("points"))?;
@@ -332,12 +342,10 @@ pub fn execute(
             })
             .collect()
     });
-    if let Some(Err(e)) = results.into_iter().find(|r| r.is_err()) {
-        return Err(e.into());
-    }
+    let failures = results.into_iter().filter_map(Result::err).collect();
     let summaries: Vec<Option<serde_json::Value>> = points.iter().map(|p| finished(p, dir)).collect();
     write_results(&dir.join("results.csv"), points, &summaries)?;
-    Ok(summaries)
+    Ok(SweepReport { summaries, failures })
 }
 
 /// The columns of `results.csv`.
