@@ -263,6 +263,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         SweepOptions {
             jobs: args.jobs,
             shard: None,
+            skip_merge: false,
         },
         &Log,
     )
@@ -419,7 +420,7 @@ fn figure2(sims: &[Sim], rows: &mut Vec<Row>) -> (Figure, Data) {
 }
 
 fn figure3(sims: &[Sim], rows: &mut Vec<Row>) -> (Figure, Data) {
-    let xs = logspace(0.125, 8.0, 61);
+    let xs = logspace(0.125, 4.0, 61);
     let (blue, red) = (PAPER_COLORS[1], PAPER_COLORS[2]);
     let mut lines = Vec::new();
     for case in Case::ALL {

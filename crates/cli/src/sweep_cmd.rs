@@ -94,12 +94,37 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         bar
     });
     let reporter = Reporter { bar, quiet: args.quiet };
+    let ranks = Ranks::start();
+    if ranks.size > 1 && shard.is_some() {
+        return Err(UsageError("--shard cannot be combined with mpirun: the ranks are the shards".into()).into());
+    }
     std::fs::create_dir_all(&args.out)?;
-    crate::output::write_atomically(&args.out.join("sweep.toml"), |w| w.write_all(text.as_bytes()))?;
-    let options = SweepOptions { jobs: args.jobs, shard };
-    let report = sweep::execute(&points, &args.out, options, &reporter).map_err(|e| anyhow::anyhow!("{e}"))?;
+    if ranks.rank == 0 {
+        crate::output::write_atomically(&args.out.join("sweep.toml"), |w| w.write_all(text.as_bytes()))?;
+    }
+    let options = SweepOptions {
+        jobs: args.jobs,
+        shard: if ranks.size > 1 {
+            Some((ranks.rank, ranks.size))
+        } else {
+            shard
+        },
+        skip_merge: ranks.size > 1,
+    };
+    let mut report = sweep::execute(&points, &args.out, options, &reporter).map_err(|e| anyhow::anyhow!("{e}"))?;
     if let Some(bar) = &reporter.bar {
         bar.finish_and_clear();
+    }
+    ranks.barrier();
+    if ranks.size > 1 {
+        if ranks.rank != 0 {
+            return if report.failures.is_empty() {
+                Ok(())
+            } else {
+                anyhow::bail!("{} points failed on rank {}", report.failures.len(), ranks.rank)
+            };
+        }
+        report.summaries = sweep::merge(&points, &args.out)?;
     }
     let finished = report.summaries.iter().filter(|s| s.is_some()).count();
     println!(
@@ -117,4 +142,51 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// The MPI ranks this process is one of (one rank without MPI).
+struct Ranks {
+    rank: usize,
+    size: usize,
+    #[cfg(feature = "mpi")]
+    world: Option<(mpi::environment::Universe, mpi::topology::SimpleCommunicator)>,
+}
+
+impl Ranks {
+    /// With the `mpi` feature and a launcher's environment (mpirun sets OMPI_COMM_WORLD_SIZE
+    /// or PMI_SIZE), initialise MPI; otherwise a single rank.
+    fn start() -> Self {
+        #[cfg(feature = "mpi")]
+        {
+            let launched = std::env::var_os("OMPI_COMM_WORLD_SIZE").is_some() || std::env::var_os("PMI_SIZE").is_some();
+            if launched {
+                if let Some(universe) = mpi::initialize() {
+                    use mpi::traits::Communicator;
+                    let world = universe.world();
+                    let (rank, size) = (world.rank() as usize, world.size() as usize);
+                    return Ranks {
+                        rank,
+                        size,
+                        world: Some((universe, world)),
+                    };
+                }
+            }
+            Ranks {
+                rank: 0,
+                size: 1,
+                world: None,
+            }
+        }
+        #[cfg(not(feature = "mpi"))]
+        Ranks { rank: 0, size: 1 }
+    }
+
+    /// Wait for every rank.
+    fn barrier(&self) {
+        #[cfg(feature = "mpi")]
+        if let Some((_, world)) = &self.world {
+            use mpi::traits::CommunicatorCollectives;
+            world.barrier();
+        }
+    }
 }

@@ -250,6 +250,8 @@ pub struct SweepOptions {
     pub jobs: Option<usize>,
     /// Only the points with index ≡ i (mod n): (i, n).
     pub shard: Option<(usize, usize)>,
+    /// Do not write `results.csv` (another process merges, e.g. MPI rank 0).
+    pub skip_merge: bool,
 }
 
 struct Quiet;
@@ -343,9 +345,19 @@ pub fn execute(
             .collect()
     });
     let failures = results.into_iter().filter_map(Result::err).collect();
+    let summaries = if options.skip_merge {
+        points.iter().map(|p| finished(p, dir)).collect()
+    } else {
+        merge(points, dir)?
+    };
+    Ok(SweepReport { summaries, failures })
+}
+
+/// Write `dir/results.csv` from every finished point on disk; returns their summaries.
+pub fn merge(points: &[Point], dir: &Path) -> std::io::Result<Vec<Option<serde_json::Value>>> {
     let summaries: Vec<Option<serde_json::Value>> = points.iter().map(|p| finished(p, dir)).collect();
     write_results(&dir.join("results.csv"), points, &summaries)?;
-    Ok(SweepReport { summaries, failures })
+    Ok(summaries)
 }
 
 /// The columns of `results.csv`.

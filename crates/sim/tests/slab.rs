@@ -153,8 +153,9 @@ fn paper_point_case_i() {
 fn paper_point_case_ii() {
     // As Case I, with the wall speed found by the energy balance. Model tolerances: χ 2%
     // (linear Grad solution of uniform shear flow), Λ 0.05: the ansatz Λ(Ξ, χ_II) ignores the
-    // shear dependence of the diffusion coefficients, and at this shear rate (a* ≈ 1.44) DSMC
-    // finds Λ ≈ 0.25-0.26 against 0.215 (robust to halving cells and time step).
+    // shear dependence of the diffusion coefficients; at this shear rate (a* ≈ 1.44) DSMC runs
+    // give 0.22-0.26 against 0.215 depending on the seed, a spread larger than the blocking
+    // error bars (the impurity profile relaxes slowly).
     let o = run(&params(&input("II", 0.9, 0.9, 2.0, 15.0, 5.0, VALIDATION_RUN, "")));
     let (chi, chi_err, chi_th) = (num(&o, "chi"), num(&o, "chi_err"), theory(&o, "chi"));
     let (lambda, lambda_err, lambda_th) = (num(&o, "lambda"), num(&o, "lambda_err"), theory(&o, "lambda"));
