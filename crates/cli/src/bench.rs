@@ -140,8 +140,17 @@ fn theory(format: Format) -> Result<()> {
             }
         }
     });
+    // The loop that the Python binding's 10^6-point call is compared with (README).
+    let million: Vec<Mechanics> = (0..1_000_000)
+        .map(|i| Mechanics::new(0.5 + 0.5 * i as f64 / 1e6, 0.9, 2.0, 1.0, Dim::Three).expect("valid"))
+        .collect();
+    let million_seconds = seconds(|| {
+        for m in &million {
+            black_box(lambda(black_box(m), Case::I).ok());
+        }
+    });
     let mut t = Table::new("granseg theory benchmark (one core)", vec!["quantity", "value", "unit"]);
-    let rows: [(&str, f64, &str); 7] = [
+    let rows: [(&str, f64, &str); 8] = [
         (
             "lambda_evaluations_per_second",
             lambda_rate,
@@ -160,6 +169,11 @@ fn theory(format: Format) -> Result<()> {
             "marginal_curve_100_omega_both_cases_seconds",
             curve_seconds,
             "s (400-point mu scan + Brent each)",
+        ),
+        (
+            "lambda_case_i_1e6_points_seconds",
+            million_seconds,
+            "s (chi_I solve + Lambda, alpha = 0.5..1, mu = 2)",
         ),
     ];
     if format == Format::Json {

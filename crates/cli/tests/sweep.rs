@@ -134,14 +134,25 @@ fn a_killed_sweep_resumes_to_the_same_numbers() {
     sweep(&input, &whole, &["--jobs", "1"]);
     // Start the same sweep, kill it once its first point is written, then run it again.
     let mut child = Command::new(env!("CARGO_BIN_EXE_granseg"))
-        .args(["sweep", input.to_str().unwrap(), "--out", killed.to_str().unwrap(), "--jobs", "1", "--quiet"])
+        .args([
+            "sweep",
+            input.to_str().unwrap(),
+            "--out",
+            killed.to_str().unwrap(),
+            "--jobs",
+            "1",
+            "--quiet",
+        ])
         .spawn()
         .unwrap();
     let points = killed.join("points");
     let started = std::time::Instant::now();
     loop {
         let finished = std::fs::read_dir(&points)
-            .map(|d| d.filter(|e| !e.as_ref().unwrap().file_name().to_string_lossy().starts_with('.')).count())
+            .map(|d| {
+                d.filter(|e| !e.as_ref().unwrap().file_name().to_string_lossy().starts_with('.'))
+                    .count()
+            })
             .unwrap_or(0);
         if finished >= 1 || started.elapsed().as_secs() > 60 || child.try_wait().unwrap().is_some() {
             break;

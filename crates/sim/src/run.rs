@@ -14,6 +14,11 @@ pub trait Observer: Sync {
     fn progress(&self, done: u64, total: u64, phase: &str);
     /// A log line.
     fn message(&self, line: &str);
+    /// Whether the caller wants the run stopped (checked between stretches of about a tenth
+    /// of the warmup or one sampling block); the run then ends with [`RunError::Cancelled`].
+    fn cancelled(&self) -> bool {
+        false
+    }
 }
 
 /// Why a run produced no result.
@@ -24,6 +29,9 @@ pub enum RunError {
     /// The MD system cannot be built from these parameters (a bad input).
     #[error("{0}")]
     Setup(#[from] MdError),
+    /// The observer asked to stop.
+    #[error("the run was cancelled")]
+    Cancelled,
 }
 
 /// A finished run.
@@ -200,10 +208,20 @@ fn execute(params: &Parameters, engines: Vec<Box<dyn Replica>>, observer: &dyn O
         });
         match params.walls {
             WallSpeeds::Calibrated { initial_difference } => rounds = driver.calibrate(initial_difference, observer),
-            _ => driver.advance(params.warmup),
+            _ => {
+                for _ in 0..10 {
+                    if observer.cancelled() {
+                        break;
+                    }
+                    driver.advance(0.1 * params.warmup);
+                }
+            }
         }
         observer.message("warmup done, sampling");
         for _ in 0..params.output.blocks {
+            if observer.cancelled() {
+                break;
+            }
             for (r, block) in driver
                 .sample(params.sample / params.output.blocks as f64)
                 .into_iter()
@@ -214,6 +232,9 @@ fn execute(params: &Parameters, engines: Vec<Box<dyn Replica>>, observer: &dyn O
         }
         done.store(true, Ordering::Relaxed);
     });
+    if observer.cancelled() {
+        return Err(RunError::Cancelled);
+    }
     observer.progress(total, total, "done");
     let blocks: Vec<Block> = by_replica.iter().flatten().cloned().collect();
     let merged = merge(&blocks);

@@ -1,0 +1,187 @@
+"""granseg: impurity segregation in a driven dilute granular gas.
+
+The kinetic theory and the DSMC and event-driven MD engines of Vega Reyes, Garzó & Khalil,
+PRE 89, 052206 (2014) ("VGK14"), from Python. Everything is computed by the Rust core; this
+module only broadcasts NumPy arrays and wraps results.
+
+Reduced units: sigma = m = 1 for the gas; temperatures in units of the gas temperature T
+(theory) or of the bottom wall T- (profiles, simulations); lengths in mean free paths;
+rates in units of nu = n sigma^(d-1) sqrt(2T/m).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from typing import Any, Callable, Dict, List, Mapping, Optional
+
+import numpy as np
+
+from . import _granseg
+
+__version__ = _granseg.__version__
+
+__all__ = [
+    "chi",
+    "thermal_diffusion_factor",
+    "diffusion_coefficients",
+    "marginal_mu",
+    "profiles",
+    "usf",
+    "Simulation",
+    "Result",
+    "sweep",
+]
+
+
+def _broadcast(**arrays: Any):
+    """Broadcast the named arguments together; return (shape, flat float64 arrays)."""
+    names = list(arrays)
+    values = np.broadcast_arrays(*[np.asarray(arrays[n], dtype=np.float64) for n in names])
+    shape = values[0].shape
+    return shape, [np.ascontiguousarray(v.ravel()) for v in values]
+
+
+def chi(alpha, alpha0, mu, omega, case: str = "I", dim: int = 3) -> np.ndarray:
+    """Temperature ratio chi = T0/T (VGK14 eq. 3.3 for Case I; Grad's uniform-shear-flow
+    solution for Case II). Arguments broadcast together; alpha, alpha0 in (0, 1]; mu = m0/m
+    and omega = sigma0/sigma positive. Raises ValueError naming a bad parameter."""
+    shape, (a, a0, m, o) = _broadcast(alpha=alpha, alpha0=alpha0, mu=mu, omega=omega)
+    return _granseg.chi(a, a0, m, o, case, dim).reshape(shape)
+
+
+def thermal_diffusion_factor(alpha, alpha0, mu, omega, case: str = "I", dim: int = 3) -> np.ndarray:
+    """Thermal diffusion factor Lambda (VGK14 eq. Lrel, second Sonine) at chi of the case.
+    Lambda < 0: the impurity goes to the hot wall; Lambda > 0: to the cold wall."""
+    shape, (a, a0, m, o) = _broadcast(alpha=alpha, alpha0=alpha0, mu=mu, omega=omega)
+    return _granseg.thermal_diffusion_factor(a, a0, m, o, case, dim).reshape(shape)
+
+
+def diffusion_coefficients(
+    alpha, alpha0, mu, omega, case: str = "I", dim: int = 3, thermostat: str = "derived"
+) -> Dict[str, np.ndarray]:
+    """Collision frequencies nu1..nu7 (VGK14 A4-A10) and the reduced diffusion coefficients
+    D0*, DT*, D* in the first (eq. 3.2: d0_first, dt_first, d_first) and second (A1-A3: d0,
+    dt, d) Sonine approximations, with chi and Lambda. `thermostat` selects the determinant's
+    forcing term: "derived" (mu zeta*/chi), "printed" (zeta*, as in the appendix) or "none"."""
+    shape, (a, a0, m, o) = _broadcast(alpha=alpha, alpha0=alpha0, mu=mu, omega=omega)
+    out = _granseg.diffusion_coefficients(a, a0, m, o, case, dim, thermostat)
+    return {k: v.reshape(shape) for k, v in out.items()}
+
+
+def marginal_mu(
+    omega, alpha, alpha0, case: str = "I", dim: int = 3, mu_min: float = 0.01, mu_max: float = 100.0, points: int = 400
+) -> np.ndarray:
+    """The primary (lowest) mass ratio mu_c at which Lambda = 0 (VGK14 Fig. 4), NaN where
+    Lambda does not change sign in [mu_min, mu_max]."""
+    shape, (o, a, a0) = _broadcast(omega=omega, alpha=alpha, alpha0=alpha0)
+    return _granseg.marginal_mu_primary(o, a, a0, case, dim, mu_min, mu_max, points).reshape(shape)
+
+
+def profiles(
+    alpha: float,
+    alpha0: float,
+    mu: float,
+    omega: float,
+    case: str = "I",
+    dim: int = 3,
+    t_ratio: float = 5.0,
+    h: float = 15.0,
+    y=None,
+) -> Dict[str, Any]:
+    """Uniform-heat-flux bulk profiles between the walls (T+/T- = t_ratio, h in mean free
+    paths): temperature (units of T-), density (units of the mean), impurity_fraction
+    (n0/n over N0/N), the Case I noise_intensity xi^2 or the Case II flow_velocity, at positions
+    y (default 31 from -h/2 to h/2), with chi, lambda and the pressure."""
+    ys = np.linspace(-h / 2, h / 2, 31) if y is None else np.ascontiguousarray(np.asarray(y, dtype=np.float64).ravel())
+    out = dict(_granseg.profiles(ys, float(alpha), float(alpha0), float(mu), float(omega), case, dim, t_ratio, h))
+    out["y"] = ys
+    return out
+
+
+def usf(alpha: float, alpha0: float, mu: float, omega: float, dim: int = 3) -> Dict[str, float]:
+    """The Case II uniform-shear-flow state in Grad's approximation: chi, the reduced shear
+    rate a_star, the gas pressure tensor p_ij (units of nT) and the impurity's p0_ij (units of
+    n0 T)."""
+    return dict(_granseg.usf(float(alpha), float(alpha0), float(mu), float(omega), dim))
+
+
+def _merge(base: Dict[str, Any], extra: Mapping[str, Any]) -> Dict[str, Any]:
+    out = {k: (dict(v) if isinstance(v, dict) else v) for k, v in base.items()}
+    for k, v in extra.items():
+        if "." in k:
+            table, key = k.split(".", 1)
+            out = _merge(out, {table: {key: v}})
+        elif isinstance(v, Mapping) and isinstance(out.get(k), dict):
+            out[k] = _merge(out[k], v)
+        else:
+            out[k] = dict(v) if isinstance(v, Mapping) else v
+    return out
+
+
+class Result:
+    """A finished simulation: `summary` (the summary.json content), `profiles` (NumPy arrays
+    per bin: y, n, u_x, T, P_xx, P_yy, P_zz, P_xy, q_y, cooling_rate, forcing_rate, zeta_star,
+    n0, u0_x, T0, chi, in_bulk), and the main numbers as attributes."""
+
+    def __init__(self, summary: Dict[str, Any], profiles: Dict[str, np.ndarray]):
+        self.summary = summary
+        self.profiles = profiles
+
+    chi = property(lambda self: self.summary["chi"], doc="Temperature ratio T0/T in the bulk.")
+    chi_err = property(lambda self: self.summary["chi_err"], doc="Statistical error of chi.")
+    lambda_ = property(lambda self: self.summary["lambda"], doc="Thermal diffusion factor Lambda in the bulk.")
+    lambda_err = property(lambda self: self.summary["lambda_err"], doc="Statistical error of Lambda.")
+    theory = property(lambda self: self.summary["theory"], doc="The theory's chi and lambda for this case (or None).")
+    heat_flux_spread = property(lambda self: self.summary["heat_flux_spread"], doc="Relative spread of q_y in the bulk.")
+    pyy_spread = property(lambda self: self.summary["pyy_spread"], doc="Relative spread of P_yy in the bulk.")
+
+    def dataframe(self):
+        """The profiles as a pandas DataFrame (pandas must be installed)."""
+        import pandas as pd
+
+        return pd.DataFrame(self.profiles)
+
+    def __repr__(self) -> str:
+        return f"Result(chi={self.chi:.5f} ± {self.chi_err:.5f}, lambda={self.lambda_:.5f} ± {self.lambda_err:.5f})"
+
+
+class Simulation:
+    """A DSMC or MD run with the settings of the TOML input (`granseg run --help` lists the
+    keys), given as a dict, as keyword arguments (nested dicts or dotted keys such as
+    ``**{"gas.alpha": 0.9}``), or from a TOML file with `Simulation.from_toml`. The settings are
+    validated at once (ValueError naming the key, value and allowed range)."""
+
+    def __init__(self, settings: Optional[Mapping[str, Any]] = None, **kwargs: Any):
+        self.settings = _merge(dict(settings or {}), kwargs)
+        _granseg.validate(json.dumps(self.settings))
+
+    @classmethod
+    def from_toml(cls, path: str) -> "Simulation":
+        if sys.version_info >= (3, 11):
+            import tomllib
+        else:  # pragma: no cover
+            import tomli as tomllib
+        with open(path, "rb") as f:
+            return cls(tomllib.load(f))
+
+    def run(self, callback: Optional[Callable[[int, int], Optional[bool]]] = None, progress: bool = False) -> Result:
+        """Run to the end. `callback(done, total)` is called a few times a second with the
+        gas collisions done and planned; returning False stops the run. `progress=True`
+        prints a progress line. The GIL is released while the engine runs; Ctrl-C stops the
+        run and raises KeyboardInterrupt."""
+        cb = callback
+        if progress:
+            def cb(done: int, total: int) -> Optional[bool]:  # noqa: E306
+                print(f"\r{100 * done / max(total, 1):5.1f}% of {total} collisions", end="", file=sys.stderr)
+                return callback(done, total) if callback else None
+        summary, prof = _granseg.run(json.dumps(self.settings), cb)
+        if progress:
+            print(file=sys.stderr)
+        return Result(json.loads(summary), dict(prof))
+
+
+def sweep(settings: List[Mapping[str, Any]]) -> List[Result]:
+    """Run many simulations (each a settings dict as for `Simulation`) on all cores."""
+    texts = [json.dumps(Simulation(s).settings) for s in settings]
+    return [Result(json.loads(s), dict(p)) for s, p in _granseg.sweep(texts)]

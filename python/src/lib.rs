@@ -1,0 +1,402 @@
+//! The Rust core of the `granseg` Python package (the `_granseg` extension module). The
+//! theory functions take flat, equally long f64 arrays (the Python layer broadcasts and
+//! reshapes) and release the GIL while they compute; simulations take their settings as JSON
+//! (the same keys as the TOML input) and release the GIL while the engine runs.
+
+use granseg_core::{Config, Parameters};
+use granseg_sim::{Observer, Run, RunError};
+use granseg_theory::diffusion::{CollisionFrequencies, DiffusionCoefficients, Thermostat};
+use granseg_theory::shear::{GasShear, TracerShear};
+use granseg_theory::{lambda_at, marginal_mu, Case, Dim, LtuProfile, MarginalScan, Mechanics, TheoryError};
+use numpy::{PyArray1, PyReadonlyArray1};
+use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+fn value_error(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+fn case_of(case: &str) -> PyResult<Case> {
+    case.parse::<Case>()
+        .map_err(|_| value_error(format!("case = '{case}' is not one of 'I', 'II'")))
+}
+
+fn dim_of(dim: u32) -> PyResult<Dim> {
+    Dim::new(dim).map_err(value_error)
+}
+
+/// The mechanics of every point, validated (ValueError naming the first bad parameter).
+fn mechanics(a: &[f64], a0: &[f64], mu: &[f64], om: &[f64], dim: Dim) -> PyResult<Vec<Mechanics>> {
+    let n = a.len();
+    if a0.len() != n || mu.len() != n || om.len() != n {
+        return Err(value_error("alpha, alpha0, mu and omega must have the same length"));
+    }
+    (0..n)
+        .map(|i| Mechanics::new(a[i], a0[i], mu[i], om[i], dim).map_err(value_error))
+        .collect()
+}
+
+fn slice<'a>(x: &'a PyReadonlyArray1<'_, f64>, name: &str) -> PyResult<&'a [f64]> {
+    x.as_slice()
+        .map_err(|_| value_error(format!("{name} must be a contiguous float64 array")))
+}
+
+macro_rules! arrays {
+    ($alpha:ident, $alpha0:ident, $mu:ident, $omega:ident) => {
+        (
+            slice(&$alpha, "alpha")?,
+            slice(&$alpha0, "alpha0")?,
+            slice(&$mu, "mu")?,
+            slice(&$omega, "omega")?,
+        )
+    };
+}
+
+fn chi_or_nan(m: &Mechanics, case: Case) -> Result<f64, TheoryError> {
+    granseg_theory::chi(m, case)
+}
+
+/// χ = T0/T for every point (VGK14 eq. 3.3 for Case I; Grad USF for Case II).
+#[pyfunction]
+fn chi<'py>(
+    py: Python<'py>,
+    alpha: PyReadonlyArray1<'py, f64>,
+    alpha0: PyReadonlyArray1<'py, f64>,
+    mu: PyReadonlyArray1<'py, f64>,
+    omega: PyReadonlyArray1<'py, f64>,
+    case: &str,
+    dim: u32,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let (a, a0, m, o) = arrays!(alpha, alpha0, mu, omega);
+    let ms = mechanics(a, a0, m, o, dim_of(dim)?)?;
+    let case = case_of(case)?;
+    let out: Result<Vec<f64>, TheoryError> = py.detach(|| ms.iter().map(|m| chi_or_nan(m, case)).collect());
+    Ok(PyArray1::from_vec(
+        py,
+        out.map_err(|e| PyRuntimeError::new_err(e.to_string()))?,
+    ))
+}
+
+/// Λ for every point, second Sonine (VGK14 eq. Lrel) at χ of the case.
+#[pyfunction]
+fn thermal_diffusion_factor<'py>(
+    py: Python<'py>,
+    alpha: PyReadonlyArray1<'py, f64>,
+    alpha0: PyReadonlyArray1<'py, f64>,
+    mu: PyReadonlyArray1<'py, f64>,
+    omega: PyReadonlyArray1<'py, f64>,
+    case: &str,
+    dim: u32,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let (a, a0, m, o) = arrays!(alpha, alpha0, mu, omega);
+    let ms = mechanics(a, a0, m, o, dim_of(dim)?)?;
+    let case = case_of(case)?;
+    let out: Result<Vec<f64>, TheoryError> = py.detach(|| {
+        ms.iter()
+            .map(|m| chi_or_nan(m, case).map(|c| lambda_at(m, c)))
+            .collect()
+    });
+    Ok(PyArray1::from_vec(
+        py,
+        out.map_err(|e| PyRuntimeError::new_err(e.to_string()))?,
+    ))
+}
+
+/// Collision frequencies and diffusion coefficients (first and second Sonine) as a dict of
+/// arrays, at χ of the case.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn diffusion_coefficients<'py>(
+    py: Python<'py>,
+    alpha: PyReadonlyArray1<'py, f64>,
+    alpha0: PyReadonlyArray1<'py, f64>,
+    mu: PyReadonlyArray1<'py, f64>,
+    omega: PyReadonlyArray1<'py, f64>,
+    case: &str,
+    dim: u32,
+    thermostat: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (a, a0, m, o) = arrays!(alpha, alpha0, mu, omega);
+    let ms = mechanics(a, a0, m, o, dim_of(dim)?)?;
+    let case = case_of(case)?;
+    let thermostat: Thermostat = thermostat.parse().map_err(value_error)?;
+    const KEYS: [&str; 15] = [
+        "chi", "nu1", "nu2", "nu3", "nu4", "nu5", "nu6", "nu7", "d0_first", "dt_first", "d_first", "d0", "dt", "d",
+        "lambda",
+    ];
+    let rows: Result<Vec<[f64; 15]>, TheoryError> = py.detach(|| {
+        ms.iter()
+            .map(|m| {
+                let c = chi_or_nan(m, case)?;
+                let f = CollisionFrequencies::new(m, c);
+                let first = DiffusionCoefficients::first_sonine(m, c, &f);
+                let second = DiffusionCoefficients::second_sonine(m, c, &f, thermostat);
+                Ok([
+                    c,
+                    f.nu1,
+                    f.nu2,
+                    f.nu3,
+                    f.nu4,
+                    f.nu5,
+                    f.nu6,
+                    f.nu7,
+                    first.d0,
+                    first.dt,
+                    first.d,
+                    second.d0,
+                    second.dt,
+                    second.d,
+                    second.lambda(),
+                ])
+            })
+            .collect()
+    });
+    let rows = rows.map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    let dict = PyDict::new(py);
+    for (k, key) in KEYS.iter().enumerate() {
+        dict.set_item(key, PyArray1::from_vec(py, rows.iter().map(|r| r[k]).collect()))?;
+    }
+    Ok(dict)
+}
+
+/// The primary root μ_c of Λ(μ) = 0 for every (ω, α, α0), NaN where there is none in the scan.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn marginal_mu_primary<'py>(
+    py: Python<'py>,
+    omega: PyReadonlyArray1<'py, f64>,
+    alpha: PyReadonlyArray1<'py, f64>,
+    alpha0: PyReadonlyArray1<'py, f64>,
+    case: &str,
+    dim: u32,
+    mu_min: f64,
+    mu_max: f64,
+    points: usize,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let (o, a, a0) = (
+        slice(&omega, "omega")?,
+        slice(&alpha, "alpha")?,
+        slice(&alpha0, "alpha0")?,
+    );
+    let ones = vec![1.0; o.len()];
+    let ms = mechanics(a, a0, &ones, o, dim_of(dim)?)?;
+    let case = case_of(case)?;
+    let scan = MarginalScan::new(mu_min, mu_max, points).map_err(value_error)?;
+    let out: Result<Vec<f64>, TheoryError> = py.detach(|| {
+        ms.iter()
+            .map(|m| Ok(marginal_mu(m, case, &scan)?.first().copied().unwrap_or(f64::NAN)))
+            .collect()
+    });
+    Ok(PyArray1::from_vec(
+        py,
+        out.map_err(|e| PyRuntimeError::new_err(e.to_string()))?,
+    ))
+}
+
+/// Uniform-heat-flux profiles at positions y (mean free paths) for one point.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn profiles<'py>(
+    py: Python<'py>,
+    y: PyReadonlyArray1<'py, f64>,
+    alpha: f64,
+    alpha0: f64,
+    mu: f64,
+    omega: f64,
+    case: &str,
+    dim: u32,
+    t_ratio: f64,
+    h: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let m = Mechanics::new(alpha, alpha0, mu, omega, dim_of(dim)?).map_err(value_error)?;
+    let case = case_of(case)?;
+    let geometry = LtuProfile::new(t_ratio, h).map_err(value_error)?;
+    let ys = slice(&y, "y")?;
+    if let Some(bad) = ys.iter().find(|v| v.is_nan() || v.abs() > 0.5 * h) {
+        return Err(value_error(format!(
+            "y = {bad} is outside the allowed range [-h/2, h/2] = [{}, {}]",
+            -0.5 * h,
+            0.5 * h
+        )));
+    }
+    let chi = chi_or_nan(&m, case).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    let lambda = lambda_at(&m, chi);
+    let dict = PyDict::new(py);
+    let field = |f: &dyn Fn(f64) -> f64| PyArray1::from_vec(py, ys.iter().map(|&y| f(y)).collect());
+    dict.set_item("temperature", field(&|y| geometry.temperature(y)))?;
+    dict.set_item("density", field(&|y| geometry.density(y)))?;
+    dict.set_item("impurity_fraction", field(&|y| geometry.impurity_fraction(lambda, y)))?;
+    match case {
+        Case::I => dict.set_item("noise_intensity", field(&|y| geometry.noise_intensity(&m, y)))?,
+        Case::II => {
+            dict.set_item("flow_velocity", field(&|y| geometry.flow_velocity(&m, y)))?;
+            dict.set_item("wall_speed_difference", geometry.wall_speed_difference(&m))?;
+        }
+    }
+    dict.set_item("chi", chi)?;
+    dict.set_item("lambda", lambda)?;
+    dict.set_item("pressure", geometry.pressure())?;
+    Ok(dict)
+}
+
+/// The Case II uniform-shear-flow state (Grad) of one point: a*, gas and impurity tensors.
+#[pyfunction]
+fn usf<'py>(py: Python<'py>, alpha: f64, alpha0: f64, mu: f64, omega: f64, dim: u32) -> PyResult<Bound<'py, PyDict>> {
+    let m = Mechanics::new(alpha, alpha0, mu, omega, dim_of(dim)?).map_err(value_error)?;
+    let chi = chi_or_nan(&m, Case::II).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    let gas = GasShear::new(&m);
+    let tracer = TracerShear::new(&m, &gas, chi);
+    let dict = PyDict::new(py);
+    for (k, v) in [
+        ("chi", chi),
+        ("a_star", gas.a_star),
+        ("nu_eta", gas.nu_eta),
+        ("eta", gas.eta),
+        ("p_xx", gas.p_xx),
+        ("p_yy", gas.p_yy),
+        ("p_xy", gas.p_xy),
+        ("p0_xx", tracer.p0_xx),
+        ("p0_yy", tracer.p0_yy),
+        ("p0_xy", tracer.p0_xy),
+    ] {
+        dict.set_item(k, v)?;
+    }
+    Ok(dict)
+}
+
+/// Validate a settings JSON text (the keys of the TOML input): the parameters or ValueError.
+fn parameters(settings: &str) -> PyResult<Parameters> {
+    let config: Config = serde_json::from_str(settings).map_err(|e| value_error(format!("settings: {e}")))?;
+    Parameters::new(&config).map_err(value_error)
+}
+
+/// Check settings without running them; returns the TOML text of the input.
+#[pyfunction]
+fn validate(settings: &str) -> PyResult<String> {
+    Ok(parameters(settings)?.config.to_toml())
+}
+
+/// Calls the Python callback (with the GIL) and watches for Ctrl-C.
+struct PyObserver {
+    callback: Option<Py<PyAny>>,
+    cancel: AtomicBool,
+    interrupted: AtomicBool,
+}
+
+impl Observer for PyObserver {
+    fn progress(&self, done: u64, total: u64, _phase: &str) {
+        Python::attach(|py| {
+            if py.check_signals().is_err() {
+                self.cancel.store(true, Ordering::Relaxed);
+                self.interrupted.store(true, Ordering::Relaxed);
+                return;
+            }
+            if let Some(cb) = &self.callback {
+                match cb.call1(py, (done, total)) {
+                    Ok(r) if r.extract::<bool>(py).ok() == Some(false) => self.cancel.store(true, Ordering::Relaxed),
+                    Ok(_) => {}
+                    Err(e) => {
+                        if e.is_instance_of::<PyKeyboardInterrupt>(py) {
+                            self.interrupted.store(true, Ordering::Relaxed);
+                        }
+                        self.cancel.store(true, Ordering::Relaxed);
+                    }
+                }
+            }
+        });
+    }
+    fn message(&self, _line: &str) {}
+    fn cancelled(&self) -> bool {
+        self.cancel.load(Ordering::Relaxed)
+    }
+}
+
+/// Run one simulation; returns (summary JSON, profiles dict of arrays).
+#[pyfunction]
+#[pyo3(signature = (settings, callback=None))]
+fn run<'py>(py: Python<'py>, settings: &str, callback: Option<Py<PyAny>>) -> PyResult<(String, Bound<'py, PyDict>)> {
+    let params = parameters(settings)?;
+    let observer = PyObserver {
+        callback,
+        cancel: AtomicBool::new(false),
+        interrupted: AtomicBool::new(false),
+    };
+    let outcome = py.detach(|| Run::new(&params).and_then(|r| r.execute(&observer)));
+    let outcome = match outcome {
+        Ok(o) => o,
+        Err(RunError::Cancelled) if observer.interrupted.load(Ordering::Relaxed) => {
+            return Err(PyKeyboardInterrupt::new_err("the run was interrupted"))
+        }
+        Err(RunError::Setup(e)) => return Err(value_error(e)),
+        Err(e) => return Err(PyRuntimeError::new_err(e.to_string())),
+    };
+    Ok((outcome.summary.to_string(), profile_dict(py, &outcome.analysis)?))
+}
+
+fn profile_dict<'py>(py: Python<'py>, a: &granseg_core::analysis::Analysis) -> PyResult<Bound<'py, PyDict>> {
+    let dict = PyDict::new(py);
+    let p = &a.profiles;
+    let col =
+        |f: &dyn Fn(&granseg_core::analysis::BinProfile) -> f64| PyArray1::from_vec(py, p.iter().map(f).collect());
+    dict.set_item("y", col(&|b| b.y))?;
+    dict.set_item("n", col(&|b| b.n))?;
+    dict.set_item("u_x", col(&|b| b.u_x))?;
+    dict.set_item("T", col(&|b| b.temperature))?;
+    dict.set_item("P_xx", col(&|b| b.p_xx))?;
+    dict.set_item("P_yy", col(&|b| b.p_yy))?;
+    dict.set_item("P_zz", col(&|b| b.p_zz))?;
+    dict.set_item("P_xy", col(&|b| b.p_xy))?;
+    dict.set_item("q_y", col(&|b| b.q_y))?;
+    dict.set_item("cooling_rate", col(&|b| b.cooling_rate))?;
+    dict.set_item("forcing_rate", col(&|b| b.forcing_rate))?;
+    dict.set_item("zeta_star", col(&|b| b.zeta_star))?;
+    dict.set_item("n0", col(&|b| b.n0))?;
+    dict.set_item("u0_x", col(&|b| b.u0_x))?;
+    dict.set_item("T0", col(&|b| b.t0))?;
+    dict.set_item("chi", col(&|b| b.chi))?;
+    let bulk: Vec<bool> = (0..p.len()).map(|i| i >= a.bulk.first && i <= a.bulk.last).collect();
+    dict.set_item("in_bulk", numpy::PyArray1::from_vec(py, bulk))?;
+    Ok(dict)
+}
+
+/// Run many simulations on all cores; returns a list of (summary JSON, profiles dict).
+#[pyfunction]
+fn sweep<'py>(py: Python<'py>, settings: Vec<String>) -> PyResult<Vec<(String, Bound<'py, PyDict>)>> {
+    use rayon::prelude::*;
+    let params: Vec<Parameters> = settings.iter().map(|s| parameters(s)).collect::<PyResult<_>>()?;
+    struct Silent;
+    impl Observer for Silent {
+        fn progress(&self, _: u64, _: u64, _: &str) {}
+        fn message(&self, _: &str) {}
+    }
+    let outcomes: Vec<Result<granseg_sim::Outcome, RunError>> = py.detach(|| {
+        params
+            .par_iter()
+            .map(|p| Run::new(p).and_then(|r| r.execute(&Silent)))
+            .collect()
+    });
+    outcomes
+        .into_iter()
+        .map(|o| {
+            let o = o.map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+            Ok((o.summary.to_string(), profile_dict(py, &o.analysis)?))
+        })
+        .collect()
+}
+
+#[pymodule]
+fn _granseg(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(chi, m)?)?;
+    m.add_function(wrap_pyfunction!(thermal_diffusion_factor, m)?)?;
+    m.add_function(wrap_pyfunction!(diffusion_coefficients, m)?)?;
+    m.add_function(wrap_pyfunction!(marginal_mu_primary, m)?)?;
+    m.add_function(wrap_pyfunction!(profiles, m)?)?;
+    m.add_function(wrap_pyfunction!(usf, m)?)?;
+    m.add_function(wrap_pyfunction!(validate, m)?)?;
+    m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

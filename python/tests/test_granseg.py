@@ -1,0 +1,121 @@
+"""Tests of the Python package against the Rust command line and the engines.
+
+The `granseg` binary is found through $GRANSEG_BIN, else target/release/granseg of the
+repository; the theory values must equal what the CLI prints to the last digit (JSON carries
+shortest round-trip floats, so 1e-14 relative is a loose bound).
+"""
+
+import json
+import os
+import pathlib
+import subprocess
+
+import numpy as np
+import pytest
+
+import granseg
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+BIN = os.environ.get("GRANSEG_BIN", str(ROOT / "target" / "release" / "granseg"))
+
+
+def cli(*args):
+    out = subprocess.run([BIN, *args], check=True, capture_output=True, text=True)
+    return out.stdout
+
+
+@pytest.mark.parametrize("case", ["I", "II"])
+@pytest.mark.parametrize("dim", [2, 3])
+def test_theory_equals_cli(case, dim):
+    rows = json.loads(cli("theory", "lambda", "--alpha", "0.5:1:6", "--alpha0", "0.7,0.9", "--mu", "0.5,2",
+                          "--omega", "1.5", "--case", case, "--dim", str(dim), "--format", "json"))
+    a = np.array([r["alpha"] for r in rows])
+    a0 = np.array([r["alpha0"] for r in rows])
+    mu = np.array([r["mu"] for r in rows])
+    chi = granseg.chi(a, a0, mu, 1.5, case=case, dim=dim)
+    lam = granseg.thermal_diffusion_factor(a, a0, mu, 1.5, case=case, dim=dim)
+    np.testing.assert_allclose(chi, [r["chi"] for r in rows], rtol=1e-14, atol=0)
+    np.testing.assert_allclose(lam, [r["lambda"] for r in rows], rtol=1e-14, atol=1e-16)
+
+
+def test_coefficients_and_marginal_equal_cli():
+    rows = json.loads(cli("theory", "coefficients", "--alpha", "0.8", "--alpha0", "0.6", "--mu", "3", "--omega", "2",
+                          "--case", "I", "--thermostat", "printed", "--format", "json"))
+    c = granseg.diffusion_coefficients(0.8, 0.6, 3.0, 2.0, case="I", thermostat="printed")
+    for key in ["nu1", "nu4", "nu7", "d0", "dt", "d", "lambda"]:
+        assert c[key] == pytest.approx(rows[0][key], rel=1e-14)
+    rows = json.loads(cli("theory", "marginal", "--alpha", "0.9", "--alpha0", "0.7", "--omega", "0.5,1,2",
+                          "--case", "II", "--format", "json"))
+    mu_c = granseg.marginal_mu(np.array([0.5, 1.0, 2.0]), 0.9, 0.7, case="II")
+    np.testing.assert_allclose(mu_c, [r["mu_c"] for r in rows], rtol=1e-14)
+
+
+def test_broadcasting_shapes():
+    out = granseg.chi(np.linspace(0.5, 1, 4)[:, None], 0.9, np.array([0.5, 1.0, 2.0]), 1.0)
+    assert out.shape == (4, 3)
+    assert np.ndim(granseg.thermal_diffusion_factor(0.9, 0.9, 2.0, 1.0)) == 0
+    c = granseg.diffusion_coefficients([0.7, 0.9], 0.9, 2.0, 1.0)
+    assert c["d0"].shape == (2,)
+    p = granseg.profiles(0.9, 0.9, 2.0, 1.0, case="II", y=[-7.5, 0.0, 7.5])
+    assert p["temperature"][0] == pytest.approx(1.0) and p["temperature"][-1] == pytest.approx(5.0)
+    assert p["wall_speed_difference"] > 0
+    u = granseg.usf(0.9, 0.9, 2.0, 1.0)
+    assert u["a_star"] > 0 and u["p_xy"] < 0
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(alpha=1.5, alpha0=0.9, mu=2.0, omega=1.0), "alpha = 1.5 is outside the allowed range (0, 1]"),
+    (dict(alpha=0.9, alpha0=0.9, mu=np.nan, omega=1.0), "mu = NaN is outside the allowed range"),
+    (dict(alpha=0.9, alpha0=0.9, mu=2.0, omega=-1.0), "omega = -1 is outside the allowed range"),
+])
+def test_bad_values_raise_value_error(kwargs, message):
+    with pytest.raises(ValueError, match=message.replace("(", r"\(").replace(")", r"\)").replace("[", r"\[")):
+        granseg.chi(**kwargs)
+    with pytest.raises(ValueError):
+        granseg.thermal_diffusion_factor(**kwargs, case="III")
+
+
+TINY = {
+    "engine": "dsmc", "case": "I", "seed": 5,
+    "gas": {"alpha": 0.9},
+    "impurity": {"alpha0": 0.9, "mu": 2.0, "omega": 1.0},
+    "geometry": {"h": 10.0, "t_ratio": 3.0},
+    "run": {"particles": 2000, "warmup": 5, "sample": 10, "replicas": 2},
+}
+
+
+def test_simulation_equals_granseg_run(tmp_path):
+    sim = granseg.Simulation(TINY)
+    calls = []
+    result = sim.run(callback=lambda done, total: calls.append((done, total)))
+    assert calls, "the callback was called"
+    toml = tmp_path / "in.toml"
+    toml.write_text("""engine = "dsmc"\ncase = "I"\nseed = 5\n[gas]\nalpha = 0.9\n[impurity]\nalpha0 = 0.9\nmu = 2.0
+omega = 1.0\n[geometry]\nh = 10.0\nt_ratio = 3.0\n[run]\nparticles = 2000\nwarmup = 5\nsample = 10\nreplicas = 2\n""")
+    cli("run", str(toml), "--out", str(tmp_path / "out"), "--quiet")
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    for key in ["chi", "chi_err", "lambda", "lambda_err", "collisions", "heat_flux"]:
+        assert result.summary[key] == summary[key], key
+    assert result.chi == summary["chi"] and result.lambda_ == summary["lambda"]
+    assert result.profiles["T"].shape == result.profiles["n0"].shape == (40,)
+    # The same from the TOML file and from keyword arguments with dotted keys.
+    assert granseg.Simulation.from_toml(str(toml)).run().chi == result.chi
+    kw = granseg.Simulation(TINY, **{"gas.alpha": 0.9}).run()
+    assert kw.lambda_ == result.lambda_
+
+
+def test_bad_settings_and_stopping():
+    with pytest.raises(ValueError, match="gas.alpha = 1.5 is outside the allowed range"):
+        granseg.Simulation(TINY, **{"gas.alpha": 1.5})
+    with pytest.raises(ValueError, match="unknown field `bogus`"):
+        granseg.Simulation(TINY, bogus=1)
+    # A callback that returns False stops the run.
+    with pytest.raises(RuntimeError, match="cancelled"):
+        granseg.Simulation(TINY, **{"run.sample": 2000}).run(callback=lambda done, total: False)
+
+
+def test_sweep_on_all_cores():
+    results = granseg.sweep([TINY, dict(TINY, case="II")])
+    assert len(results) == 2
+    assert results[0].summary["case"] == "I" and results[1].summary["case"] == "II"
+    assert results[0].chi == granseg.Simulation(TINY).run().chi
