@@ -236,26 +236,6 @@ fn dsmc(args: &DsmcBenchArgs) -> Result<()> {
             collisions / (steps * n as f64),
         ));
     }
-    if args.format == Format::Json {
-        let results: Vec<serde_json::Value> = rows
-            .iter()
-            .map(|&(n, ps, cs, per)| {
-                serde_json::json!({
-                    "particles": n, "particle_steps_per_second": ps, "collisions_per_second": cs,
-                    "collisions_per_particle_per_step": per,
-                    "speedup_particle_steps_vs_sparta": ps / SPARTA_PARTICLE_STEPS,
-                    "speedup_collisions_vs_sparta": cs / SPARTA_COLLISIONS,
-                })
-            })
-            .collect();
-        let out = if results.len() == 1 {
-            results[0].clone()
-        } else {
-            serde_json::Value::from(results)
-        };
-        println!("{}", serde_json::to_string_pretty(&out)?);
-        return Ok(());
-    }
     let mut t = Table::new(
         "granseg DSMC benchmark, reference workload (elastic Fourier flow, d = 3, 150 cells, dt = mft/20), one core",
         vec![
@@ -263,8 +243,8 @@ fn dsmc(args: &DsmcBenchArgs) -> Result<()> {
             "particle_steps_per_second",
             "collisions_per_second",
             "collisions_per_particle_per_step",
-            "vs_sparta_steps",
-            "vs_sparta_collisions",
+            "speedup_particle_steps_vs_sparta",
+            "speedup_collisions_vs_sparta",
         ],
     );
     for (n, ps, cs, per) in rows {
@@ -277,10 +257,25 @@ fn dsmc(args: &DsmcBenchArgs) -> Result<()> {
             (cs / SPARTA_COLLISIONS).into(),
         ]);
     }
+    emit(&t, args.format, "granseg bench dsmc")
+}
+
+/// Print a benchmark table: aligned text, or JSON (one object for one row, else an array).
+fn emit(t: &Table, format: Format, command: &str) -> Result<()> {
+    if format == Format::Json {
+        let mut rows = t.json_rows();
+        let out = if rows.len() == 1 {
+            rows.remove(0)
+        } else {
+            serde_json::Value::from(rows)
+        };
+        println!("{}", serde_json::to_string_pretty(&out)?);
+        return Ok(());
+    }
     t.write(
         &mut std::io::stdout().lock(),
         Format::Table,
-        "granseg bench dsmc",
+        command,
         "per second of one core",
     )?;
     Ok(())
@@ -331,22 +326,6 @@ fn md(args: &MdBenchArgs) -> Result<()> {
             rows.push((phi, n, e / seconds, c / seconds, e / c));
         }
     }
-    if args.format == Format::Json {
-        let results: Vec<serde_json::Value> = rows
-            .iter()
-            .map(|&(phi, n, es, cs, per)| {
-                serde_json::json!({"phi": phi, "particles": n, "events_per_second": es,
-                    "collisions_per_second": cs, "events_per_collision": per})
-            })
-            .collect();
-        let out = if results.len() == 1 {
-            results[0].clone()
-        } else {
-            serde_json::Value::from(results)
-        };
-        println!("{}", serde_json::to_string_pretty(&out)?);
-        return Ok(());
-    }
     let mut t = Table::new(
         "granseg event-driven MD benchmark, elastic periodic cube, one core",
         vec![
@@ -360,11 +339,5 @@ fn md(args: &MdBenchArgs) -> Result<()> {
     for (phi, n, es, cs, per) in rows {
         t.push(vec![phi.into(), Cell::Int(n as i64), es.into(), cs.into(), per.into()]);
     }
-    t.write(
-        &mut std::io::stdout().lock(),
-        Format::Table,
-        "granseg bench md",
-        "per second of one core",
-    )?;
-    Ok(())
+    emit(&t, args.format, "granseg bench md")
 }

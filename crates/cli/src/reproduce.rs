@@ -321,48 +321,80 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
 /// The simulated points of one figure, for its CSV: (series, case, engine, x, y, err, theory).
 type Data = Vec<(String, Case, String, f64, f64, f64, f64)>;
 
-fn figure1(sims: &[Sim], rows: &mut Vec<Row>) -> (Figure, Data) {
+/// Figs. 1 and 2: one quantity against α = α0 (ω = 1) for several mass ratios.
+struct AlphaFigure {
+    figure: &'static str,
+    title: &'static str,
+    y_label: &'static str,
+    quantity: &'static str,
+    mus: &'static [f64],
+    first_color: usize,
+    theory: fn(Mech, Case) -> Option<f64>,
+    value: fn(&Sim) -> (f64, f64),
+}
+
+/// Add one simulated value to the figure's data and to the report.
+#[allow(clippy::too_many_arguments)]
+fn record(
+    rows: &mut Vec<Row>,
+    data: &mut Data,
+    figure: &'static str,
+    what: String,
+    series: String,
+    s: &Sim,
+    x: f64,
+    value: (f64, f64),
+    theory: f64,
+) {
+    data.push((series, s.case, s.engine.clone(), x, value.0, value.1, theory));
+    rows.push(Row {
+        figure,
+        what,
+        case: s.case,
+        engine: s.engine.clone(),
+        value: value.0,
+        err: value.1,
+        theory,
+    });
+}
+
+fn versus_alpha(sims: &[Sim], rows: &mut Vec<Row>, f: &AlphaFigure) -> (Figure, Data) {
     let xs = linspace(0.5, 1.0, 51);
     let mut lines = Vec::new();
     let mut markers = Vec::new();
     let mut data = Data::new();
-    for (k, &mu) in FIG1_MU.iter().enumerate() {
-        let color = PAPER_COLORS[k];
+    for (k, &mu) in f.mus.iter().enumerate() {
+        let color = PAPER_COLORS[k + f.first_color];
         for case in Case::ALL {
             lines.push(theory_line(format!("μ = {mu}, case {case}"), color, case, &xs, |a| {
-                chi_of((a, a, mu, 1.0), case)
+                (f.theory)((a, a, mu, 1.0), case)
             }));
         }
         for s in sims
             .iter()
             .filter(|s| s.mech.2 == mu && s.mech.3 == 1.0 && s.mech.0 == s.mech.1)
         {
-            let theory = chi_of(s.mech, s.case).unwrap_or(f64::NAN);
-            markers.push(marker(s, s.mech.0, s.chi, color));
-            data.push((
+            let theory = (f.theory)(s.mech, s.case).unwrap_or(f64::NAN);
+            let value = (f.value)(s);
+            markers.push(marker(s, s.mech.0, value, color));
+            let what = format!("{} at alpha = alpha0 = {}, mu = {mu}", f.quantity, s.mech.0);
+            record(
+                rows,
+                &mut data,
+                f.figure,
+                what,
                 format!("mu = {mu}"),
-                s.case,
-                s.engine.clone(),
+                s,
                 s.mech.0,
-                s.chi.0,
-                s.chi.1,
+                value,
                 theory,
-            ));
-            rows.push(Row {
-                figure: "Fig. 1",
-                what: format!("chi at alpha = alpha0 = {}, mu = {mu}", s.mech.0),
-                case: s.case,
-                engine: s.engine.clone(),
-                value: s.chi.0,
-                err: s.chi.1,
-                theory,
-            });
+            );
         }
     }
     let fig = Figure {
-        title: "Fig. 1: temperature ratio, omega = 1".into(),
+        title: f.title.into(),
         x_label: "α = α0".into(),
-        y_label: "χ = T0/T".into(),
+        y_label: f.y_label.into(),
         x_log: false,
         lines,
         markers,
@@ -370,53 +402,38 @@ fn figure1(sims: &[Sim], rows: &mut Vec<Row>) -> (Figure, Data) {
     (fig, data)
 }
 
+fn figure1(sims: &[Sim], rows: &mut Vec<Row>) -> (Figure, Data) {
+    versus_alpha(
+        sims,
+        rows,
+        &AlphaFigure {
+            figure: "Fig. 1",
+            title: "Fig. 1: temperature ratio, omega = 1",
+            y_label: "χ = T0/T",
+            quantity: "chi",
+            mus: &FIG1_MU,
+            first_color: 0,
+            theory: chi_of,
+            value: |s| s.chi,
+        },
+    )
+}
+
 fn figure2(sims: &[Sim], rows: &mut Vec<Row>) -> (Figure, Data) {
-    let xs = linspace(0.5, 1.0, 51);
-    let mut lines = Vec::new();
-    let mut markers = Vec::new();
-    let mut data = Data::new();
-    for (k, &mu) in FIG2_MU.iter().enumerate() {
-        let color = PAPER_COLORS[k + 1];
-        for case in Case::ALL {
-            lines.push(theory_line(format!("μ = {mu}, case {case}"), color, case, &xs, |a| {
-                lambda_of((a, a, mu, 1.0), case)
-            }));
-        }
-        for s in sims
-            .iter()
-            .filter(|s| s.mech.2 == mu && s.mech.3 == 1.0 && s.mech.0 == s.mech.1)
-        {
-            let theory = lambda_of(s.mech, s.case).unwrap_or(f64::NAN);
-            markers.push(marker(s, s.mech.0, s.lambda, color));
-            data.push((
-                format!("mu = {mu}"),
-                s.case,
-                s.engine.clone(),
-                s.mech.0,
-                s.lambda.0,
-                s.lambda.1,
-                theory,
-            ));
-            rows.push(Row {
-                figure: "Fig. 2",
-                what: format!("Lambda at alpha = alpha0 = {}, mu = {mu}", s.mech.0),
-                case: s.case,
-                engine: s.engine.clone(),
-                value: s.lambda.0,
-                err: s.lambda.1,
-                theory,
-            });
-        }
-    }
-    let fig = Figure {
-        title: "Fig. 2: thermal diffusion factor, omega = 1".into(),
-        x_label: "α = α0".into(),
-        y_label: "Λ".into(),
-        x_log: false,
-        lines,
-        markers,
-    };
-    (fig, data)
+    versus_alpha(
+        sims,
+        rows,
+        &AlphaFigure {
+            figure: "Fig. 2",
+            title: "Fig. 2: thermal diffusion factor, omega = 1",
+            y_label: "Λ",
+            quantity: "Lambda",
+            mus: &FIG2_MU,
+            first_color: 1,
+            theory: lambda_of,
+            value: |s| s.lambda,
+        },
+    )
 }
 
 fn figure3(sims: &[Sim], rows: &mut Vec<Row>) -> (Figure, Data) {
@@ -451,24 +468,18 @@ fn figure3(sims: &[Sim], rows: &mut Vec<Row>) -> (Figure, Data) {
             continue;
         };
         markers.push(marker(s, x, s.lambda, color));
-        data.push((
+        let what = format!("Lambda at mu = {}, omega = {}", s.mech.2, s.mech.3);
+        record(
+            rows,
+            &mut data,
+            "Fig. 3",
+            what,
             series.to_string(),
-            s.case,
-            s.engine.clone(),
+            s,
             x,
-            s.lambda.0,
-            s.lambda.1,
+            s.lambda,
             theory,
-        ));
-        rows.push(Row {
-            figure: "Fig. 3",
-            what: format!("Lambda at mu = {}, omega = {}", s.mech.2, s.mech.3),
-            case: s.case,
-            engine: s.engine.clone(),
-            value: s.lambda.0,
-            err: s.lambda.1,
-            theory,
-        });
+        );
     }
     let fig = Figure {
         title: "Fig. 3: Lambda vs mu (omega = 1, blue) and vs omega (mu = 1, red), alpha = alpha0 = 0.9".into(),
@@ -524,16 +535,18 @@ fn figure4(sims: &[Sim], p: &Plan, rows: &mut Vec<Row>) -> (Figure, Data) {
                     lambda: (mu_c, err),
                 };
                 markers.push(marker(&s, omega, (mu_c, err), color));
-                data.push(("mu_c".into(), case, engine.to_string(), omega, mu_c, err, theory));
-                rows.push(Row {
-                    figure: "Fig. 4",
-                    what: format!("mu_c at omega = {omega}"),
-                    case,
-                    engine: engine.to_string(),
-                    value: mu_c,
-                    err,
+                let what = format!("mu_c at omega = {omega}");
+                record(
+                    rows,
+                    &mut data,
+                    "Fig. 4",
+                    what,
+                    "mu_c".into(),
+                    &s,
+                    omega,
+                    (mu_c, err),
                     theory,
-                });
+                );
             }
         }
     }
