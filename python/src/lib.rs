@@ -43,19 +43,27 @@ fn slice<'a>(x: &'a PyReadonlyArray1<'_, f64>, name: &str) -> PyResult<&'a [f64]
         .map_err(|_| value_error(format!("{name} must be a contiguous float64 array")))
 }
 
-macro_rules! arrays {
-    ($alpha:ident, $alpha0:ident, $mu:ident, $omega:ident) => {
-        (
-            slice(&$alpha, "alpha")?,
-            slice(&$alpha0, "alpha0")?,
-            slice(&$mu, "mu")?,
-            slice(&$omega, "omega")?,
-        )
-    };
+fn runtime_error(e: TheoryError) -> PyErr {
+    PyRuntimeError::new_err(e.to_string())
 }
 
-fn chi_or_nan(m: &Mechanics, case: Case) -> Result<f64, TheoryError> {
-    granseg_theory::chi(m, case)
+/// Validate the four parameter arrays, then evaluate `f` at every point without the GIL.
+fn per_point<T: Send>(
+    py: Python<'_>,
+    arrays: [&PyReadonlyArray1<'_, f64>; 4],
+    dim: u32,
+    f: impl Fn(&Mechanics) -> Result<T, TheoryError> + Send + Sync,
+) -> PyResult<Vec<T>> {
+    let [alpha, alpha0, mu, omega] = arrays;
+    let (a, a0, m, o) = (
+        slice(alpha, "alpha")?,
+        slice(alpha0, "alpha0")?,
+        slice(mu, "mu")?,
+        slice(omega, "omega")?,
+    );
+    let ms = mechanics(a, a0, m, o, dim_of(dim)?)?;
+    py.detach(|| ms.iter().map(f).collect::<Result<Vec<T>, TheoryError>>())
+        .map_err(runtime_error)
 }
 
 /// χ = T0/T for every point (VGK14 eq. 3.3 for Case I; Grad USF for Case II).
@@ -69,14 +77,11 @@ fn chi<'py>(
     case: &str,
     dim: u32,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let (a, a0, m, o) = arrays!(alpha, alpha0, mu, omega);
-    let ms = mechanics(a, a0, m, o, dim_of(dim)?)?;
     let case = case_of(case)?;
-    let out: Result<Vec<f64>, TheoryError> = py.detach(|| ms.iter().map(|m| chi_or_nan(m, case)).collect());
-    Ok(PyArray1::from_vec(
-        py,
-        out.map_err(|e| PyRuntimeError::new_err(e.to_string()))?,
-    ))
+    let out = per_point(py, [&alpha, &alpha0, &mu, &omega], dim, |m| {
+        granseg_theory::chi(m, case)
+    })?;
+    Ok(PyArray1::from_vec(py, out))
 }
 
 /// Λ for every point, second Sonine (VGK14 eq. Lrel) at χ of the case.
@@ -90,18 +95,11 @@ fn thermal_diffusion_factor<'py>(
     case: &str,
     dim: u32,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let (a, a0, m, o) = arrays!(alpha, alpha0, mu, omega);
-    let ms = mechanics(a, a0, m, o, dim_of(dim)?)?;
     let case = case_of(case)?;
-    let out: Result<Vec<f64>, TheoryError> = py.detach(|| {
-        ms.iter()
-            .map(|m| chi_or_nan(m, case).map(|c| lambda_at(m, c)))
-            .collect()
-    });
-    Ok(PyArray1::from_vec(
-        py,
-        out.map_err(|e| PyRuntimeError::new_err(e.to_string()))?,
-    ))
+    let out = per_point(py, [&alpha, &alpha0, &mu, &omega], dim, |m| {
+        granseg_theory::chi(m, case).map(|c| lambda_at(m, c))
+    })?;
+    Ok(PyArray1::from_vec(py, out))
 }
 
 /// Collision frequencies and diffusion coefficients (first and second Sonine) as a dict of
@@ -118,42 +116,35 @@ fn diffusion_coefficients<'py>(
     dim: u32,
     thermostat: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let (a, a0, m, o) = arrays!(alpha, alpha0, mu, omega);
-    let ms = mechanics(a, a0, m, o, dim_of(dim)?)?;
     let case = case_of(case)?;
     let thermostat: Thermostat = thermostat.parse().map_err(value_error)?;
     const KEYS: [&str; 15] = [
         "chi", "nu1", "nu2", "nu3", "nu4", "nu5", "nu6", "nu7", "d0_first", "dt_first", "d_first", "d0", "dt", "d",
         "lambda",
     ];
-    let rows: Result<Vec<[f64; 15]>, TheoryError> = py.detach(|| {
-        ms.iter()
-            .map(|m| {
-                let c = chi_or_nan(m, case)?;
-                let f = CollisionFrequencies::new(m, c);
-                let first = DiffusionCoefficients::first_sonine(m, c, &f);
-                let second = DiffusionCoefficients::second_sonine(m, c, &f, thermostat);
-                Ok([
-                    c,
-                    f.nu1,
-                    f.nu2,
-                    f.nu3,
-                    f.nu4,
-                    f.nu5,
-                    f.nu6,
-                    f.nu7,
-                    first.d0,
-                    first.dt,
-                    first.d,
-                    second.d0,
-                    second.dt,
-                    second.d,
-                    second.lambda(),
-                ])
-            })
-            .collect()
-    });
-    let rows = rows.map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    let rows = per_point(py, [&alpha, &alpha0, &mu, &omega], dim, |m| {
+        let c = granseg_theory::chi(m, case)?;
+        let f = CollisionFrequencies::new(m, c);
+        let first = DiffusionCoefficients::first_sonine(m, c, &f);
+        let second = DiffusionCoefficients::second_sonine(m, c, &f, thermostat);
+        Ok([
+            c,
+            f.nu1,
+            f.nu2,
+            f.nu3,
+            f.nu4,
+            f.nu5,
+            f.nu6,
+            f.nu7,
+            first.d0,
+            first.dt,
+            first.d,
+            second.d0,
+            second.dt,
+            second.d,
+            second.lambda(),
+        ])
+    })?;
     let dict = PyDict::new(py);
     for (k, key) in KEYS.iter().enumerate() {
         dict.set_item(key, PyArray1::from_vec(py, rows.iter().map(|r| r[k]).collect()))?;
@@ -221,7 +212,7 @@ fn profiles<'py>(
             0.5 * h
         )));
     }
-    let chi = chi_or_nan(&m, case).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    let chi = granseg_theory::chi(&m, case).map_err(runtime_error)?;
     let lambda = lambda_at(&m, chi);
     let dict = PyDict::new(py);
     let field = |f: &dyn Fn(f64) -> f64| PyArray1::from_vec(py, ys.iter().map(|&y| f(y)).collect());
@@ -245,7 +236,7 @@ fn profiles<'py>(
 #[pyfunction]
 fn usf<'py>(py: Python<'py>, alpha: f64, alpha0: f64, mu: f64, omega: f64, dim: u32) -> PyResult<Bound<'py, PyDict>> {
     let m = Mechanics::new(alpha, alpha0, mu, omega, dim_of(dim)?).map_err(value_error)?;
-    let chi = chi_or_nan(&m, Case::II).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    let chi = granseg_theory::chi(&m, Case::II).map_err(runtime_error)?;
     let gas = GasShear::new(&m);
     let tracer = TracerShear::new(&m, &gas, chi);
     let dict = PyDict::new(py);
