@@ -183,38 +183,23 @@ fn md_inputs_that_cannot_be_built_are_bad_input() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// `granseg bench ENGINE` on a tiny system, as JSON.
+fn bench_json(engine: &str) -> Value {
+    let o = granseg(&["bench", engine, "--particles", "2000", "--seconds", "0.05", "--format", "json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
 #[test]
 fn bench_md_reports_throughput() {
-    let o = granseg(&[
-        "bench",
-        "md",
-        "--particles",
-        "2000",
-        "--seconds",
-        "0.05",
-        "--format",
-        "json",
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let v = bench_json("md");
     assert!(v["events_per_second"].as_f64().unwrap() > 0.0);
     assert!(v["collisions_per_second"].as_f64().unwrap() > 0.0);
 }
 
 #[test]
 fn bench_dsmc_reports_throughput() {
-    let o = granseg(&[
-        "bench",
-        "dsmc",
-        "--particles",
-        "2000",
-        "--seconds",
-        "0.05",
-        "--format",
-        "json",
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let v = bench_json("dsmc");
     assert!(v["particle_steps_per_second"].as_f64().unwrap() > 0.0);
     assert!(v["collisions_per_second"].as_f64().unwrap() > 0.0);
 }
