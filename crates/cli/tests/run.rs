@@ -185,7 +185,16 @@ fn md_inputs_that_cannot_be_built_are_bad_input() {
 
 /// `granseg bench ENGINE` on a tiny system, as JSON.
 fn bench_json(engine: &str) -> Value {
-    let o = granseg(&["bench", engine, "--particles", "2000", "--seconds", "0.05", "--format", "json"]);
+    let o = granseg(&[
+        "bench",
+        engine,
+        "--particles",
+        "2000",
+        "--seconds",
+        "0.05",
+        "--format",
+        "json",
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     serde_json::from_slice(&o.stdout).unwrap()
 }
