@@ -34,6 +34,10 @@ pub struct MdBenchArgs {
     /// Minimum timed seconds per point.
     #[arg(long, default_value_t = 3.0)]
     pub seconds: f64,
+    /// Measure exactly this many collisions per point instead of a time (for profilers and
+    /// instruction counters: the same work whatever the machine's speed).
+    #[arg(long)]
+    pub collisions: Option<u64>,
     /// Mean particles per cell (the engine's default is 1).
     #[arg(long, default_value_t = 1.0)]
     pub cell_occupancy: f64,
@@ -317,7 +321,11 @@ fn md(args: &MdBenchArgs) -> Result<()> {
             }
             let (c0, e0) = (md.collisions(), md.events());
             let start = Instant::now();
-            while start.elapsed().as_secs_f64() < args.seconds {
+            let done = |md: &Md| match args.collisions {
+                Some(c) => md.collisions() - c0 >= c,
+                None => start.elapsed().as_secs_f64() >= args.seconds,
+            };
+            while !done(&md) {
                 let t = md.time() + 0.2;
                 md.advance_to(t, None);
             }

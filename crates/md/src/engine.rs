@@ -135,6 +135,7 @@ struct Kind {
 /// One particle: position (at its own time `t`), velocity, velocity-change counter and kind
 /// (0 = gas, 1 = impurity), in one cache line.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[repr(align(64))]
 struct Particle {
     r: [f64; 3],
     t: f64,
@@ -161,13 +162,17 @@ pub struct Md {
     event: Vec<Event>,
     /// Best predicted collision of each particle: (time, partner, partner's count then).
     coll: Vec<(f64, u32, u32)>,
-    /// The 3^d cells around each cell (NONE beyond a wall), in the order
-    /// ((dz+1)·3 + (dy+1))·3 + (dx+1).
-    neighbours: Vec<u32>,
     /// The cells in Morton (Z-curve) order: particles are renumbered in this order, so that
     /// cells close in space are close in memory along all axes.
     cell_order: Vec<u32>,
     heap: EventHeap,
+    /// Whether the box is periodic along each axis.
+    wrap: [bool; 3],
+    /// Contact distances by kinds (see `contact_table`).
+    contact: [[f64; 2]; 2],
+    /// Candidates of the current scan (reused buffer).
+    #[serde(skip)]
+    scratch: Vec<u32>,
     now: f64,
     rng: Rng,
     collisions: u64,
@@ -183,6 +188,40 @@ pub struct Md {
     pending_loss: Vec<f64>,
 }
 
+/// Ask the CPU to bring `x` into the cache (a hint; no effect on the results).
+#[inline(always)]
+fn prefetch<T>(x: &T) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        // SAFETY: a prefetch never faults and reads nothing the program sees.
+        unsafe { _mm_prefetch::<_MM_HINT_T0>((x as *const T).cast::<i8>()) }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = x;
+}
+
+/// Time until two spheres at separation `dr` with relative velocity `dv` touch at distance
+/// `contact`: ∞ if they miss or move apart, 0 if they already overlap and approach.
+#[inline]
+fn contact_delay(dr: [f64; 3], dv: [f64; 3], contact: f64) -> f64 {
+    let b = dot(dr, dv);
+    if b >= 0.0 {
+        return f64::INFINITY;
+    }
+    let dv2 = dot(dv, dv);
+    let gap = dot(dr, dr) - contact * contact;
+    let disc = b * b - dv2 * gap;
+    if disc < 0.0 {
+        return f64::INFINITY;
+    }
+    if gap <= 0.0 {
+        return 0.0;
+    }
+    gap / (-b + disc.sqrt())
+}
+
+#[inline]
 fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
@@ -264,9 +303,11 @@ impl Md {
             prev: vec![NONE; n],
             event: vec![Event::None; n],
             coll: vec![(f64::INFINITY, NONE, 0); n],
-            neighbours: Vec::new(),
             cell_order: Vec::new(),
             heap: EventHeap::new(n),
+            wrap: [true, periodic_y, d == 3],
+            contact: [[0.0; 2]; 2],
+            scratch: Vec::new(),
             now: 0.0,
             rng,
             collisions: 0,
@@ -281,8 +322,8 @@ impl Md {
             pending_loss: vec![0.0; cells[1]],
             setup,
         };
-        md.neighbours = md.neighbour_table();
         md.cell_order = md.morton_order();
+        md.contact = md.contact_table();
         md.place()?;
         for i in 0..n {
             md.predict(i);
@@ -292,6 +333,12 @@ impl Md {
 
     fn dims(&self) -> usize {
         self.setup.dim.get() as usize
+    }
+
+    /// Contact distance σ_ab of each pair of kinds, negative for pairs that do not collide.
+    fn contact_table(&self) -> [[f64; 2]; 2] {
+        let s = |a, b| self.pair_contact(a, b).map_or(-1.0, |(s, _)| s);
+        [[s(0, 0), s(0, 1)], [s(1, 0), s(1, 1)]]
     }
 
     fn pair_contact(&self, a: u8, b: u8) -> Option<(f64, f64)> {
@@ -469,77 +516,74 @@ impl Md {
         cells.into_iter().map(|(_, c)| c).collect()
     }
 
-    fn neighbour_table(&self) -> Vec<u32> {
-        let d = self.dims();
-        let per = 3usize.pow(d as u32);
-        let periodic_y = self.setup.boundary == Boundary::Periodic;
-        let total = self.cells[0] * self.cells[1] * self.cells[2];
-        let mut table = vec![NONE; total * per];
-        for c in 0..total {
-            let cc = self.coords_of(c);
-            for slot in 0..per {
-                let off = [
-                    (slot % 3) as i64 - 1,
-                    ((slot / 3) % 3) as i64 - 1,
-                    (slot / 9) as i64 - 1,
-                ];
-                let y = cc[1] as i64 + off[1];
-                if !periodic_y && (y < 0 || y >= self.cells[1] as i64) {
-                    continue;
+    /// The cell coordinates along `axis` at offsets −1, 0, +1 from `c` (None beyond a wall;
+    /// only the 0 offset along an unused axis).
+    #[inline]
+    fn around(&self, axis: usize, c: usize) -> [Option<usize>; 3] {
+        let n = self.cells[axis];
+        if n == 1 {
+            return [None, Some(0), None];
+        }
+        let wraps = self.wrap[axis];
+        let below = if c > 0 { Some(c - 1) } else { wraps.then_some(n - 1) };
+        let above = if c + 1 < n { Some(c + 1) } else { wraps.then_some(0) };
+        [below, Some(c), above]
+    }
+
+    /// The 3^d block of cells around cell c, as coordinate ranges per axis.
+    #[inline]
+    fn block(&self, c: usize) -> [[Option<usize>; 3]; 3] {
+        let cc = self.coords_of(c);
+        [0, 1, 2].map(|k| self.around(k, cc[k]))
+    }
+
+    /// The layer of the block around c on the `up` side along `axis`: the cells that became
+    /// neighbours by a crossing into c.
+    #[inline]
+    fn layer(&self, c: usize, axis: usize, up: bool) -> [[Option<usize>; 3]; 3] {
+        let mut ranges = self.block(c);
+        ranges[axis] = [None, ranges[axis][if up { 2 } else { 0 }], None];
+        ranges
+    }
+
+    /// Append the particles of the cells in `ranges` to `out`. The cell heads are read first
+    /// and every particle is prefetched as it is found, so the cache misses overlap instead of
+    /// waiting for each other.
+    #[inline]
+    fn gather(&self, ranges: [[Option<usize>; 3]; 3], out: &mut Vec<u32>) {
+        let mut heads = [NONE; 27];
+        let mut cells = 0;
+        for z in ranges[2].into_iter().flatten() {
+            for y in ranges[1].into_iter().flatten() {
+                for x in ranges[0].into_iter().flatten() {
+                    heads[cells] = self.head[self.cell_index([x, y, z])];
+                    cells += 1;
                 }
-                let x = (cc[0] as i64 + off[0]).rem_euclid(self.cells[0] as i64) as usize;
-                let y = y.rem_euclid(self.cells[1] as i64) as usize;
-                let z = if d == 3 {
-                    (cc[2] as i64 + off[2]).rem_euclid(self.cells[2] as i64) as usize
-                } else {
-                    0
-                };
-                table[c * per + slot] = self.cell_index([x, y, z]) as u32;
             }
         }
-        table
+        for &head in &heads[..cells] {
+            let mut j = head;
+            while j != NONE {
+                prefetch(&self.p[j as usize]);
+                out.push(j);
+                j = self.next[j as usize];
+            }
+        }
     }
 
     /// Call `f` for every particle in the 3^d cells around cell c.
-    fn for_neighbours(&self, c: usize, mut f: impl FnMut(usize)) {
-        let per = 3usize.pow(self.dims() as u32);
-        for &cell in &self.neighbours[c * per..(c + 1) * per] {
-            if cell != NONE {
-                let mut j = self.head[cell as usize];
-                while j != NONE {
-                    f(j as usize);
-                    j = self.next[j as usize];
-                }
-            }
-        }
-    }
-
-    /// Call `f` for every particle in the layer of cells around c at offset `step` (±1)
-    /// along `axis`: the cells that became neighbours by a crossing into c.
-    fn for_new_layer(&self, c: usize, axis: usize, step: i64, mut f: impl FnMut(usize)) {
-        let per = 3usize.pow(self.dims() as u32);
-        let stride = [1, 3, 9][axis];
-        let want = step + 1;
-        for slot in 0..per {
-            if ((slot / stride) % 3) as i64 != want {
-                continue;
-            }
-            let cell = self.neighbours[c * per + slot];
-            if cell != NONE {
-                let mut j = self.head[cell as usize];
-                while j != NONE {
-                    f(j as usize);
-                    j = self.next[j as usize];
-                }
-            }
-        }
+    fn for_neighbours(&self, c: usize, f: impl FnMut(usize)) {
+        let mut ids = Vec::new();
+        self.gather(self.block(c), &mut ids);
+        ids.into_iter().map(|j| j as usize).for_each(f);
     }
 
     /// r_a − r_b with the minimum-image convention along the periodic axes.
+    #[inline]
     fn separation(&self, a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
         let mut dr = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
-        for (k, x) in dr.iter_mut().enumerate().take(self.dims()) {
-            if k != 1 || self.setup.boundary == Boundary::Periodic {
+        for (k, x) in dr.iter_mut().enumerate() {
+            if self.wrap[k] {
                 let l = self.length[k];
                 if *x > 0.5 * l {
                     *x -= l;
@@ -557,50 +601,40 @@ impl Md {
         [r[0] + v[0] * dt, r[1] + v[1] * dt, r[2] + v[2] * dt]
     }
 
-    /// Time of contact of i (at `now`) with j, or ∞.
-    fn pair_time(&self, i: usize, j: usize, contact: f64) -> f64 {
-        let dr = self.separation(self.p[i].r, self.position_at(j, self.now));
-        let dv = [
-            self.p[i].v[0] - self.p[j].v[0],
-            self.p[i].v[1] - self.p[j].v[1],
-            self.p[i].v[2] - self.p[j].v[2],
-        ];
-        let b = dot(dr, dv);
-        if b >= 0.0 {
-            return f64::INFINITY;
+    /// The earliest collision of i (at `now`) with one of `candidates`: (time, partner,
+    /// partner's velocity-change counter), or (∞, NONE, 0).
+    #[inline]
+    fn best_collision(&self, i: usize, candidates: &[u32]) -> (f64, u32, u32) {
+        let pi = self.p[i];
+        let contact = self.contact[pi.kind as usize];
+        let mut best = (f64::INFINITY, NONE);
+        for &j in candidates {
+            let pj = &self.p[j as usize];
+            let s = contact[pj.kind as usize];
+            if j as usize == i || s < 0.0 {
+                continue;
+            }
+            let dt = self.now - pj.t;
+            let rj = [pj.r[0] + pj.v[0] * dt, pj.r[1] + pj.v[1] * dt, pj.r[2] + pj.v[2] * dt];
+            let dr = self.separation(pi.r, rj);
+            let dv = [pi.v[0] - pj.v[0], pi.v[1] - pj.v[1], pi.v[2] - pj.v[2]];
+            let t = self.now + contact_delay(dr, dv, s);
+            if t < best.0 {
+                best = (t, j);
+            }
         }
-        let dv2 = dot(dv, dv);
-        let gap = dot(dr, dr) - contact * contact;
-        let disc = b * b - dv2 * gap;
-        if disc < 0.0 {
-            return f64::INFINITY;
-        }
-        if gap <= 0.0 {
-            return self.now;
-        }
-        self.now + gap / (-b + disc.sqrt())
+        let count = if best.1 == NONE { 0 } else { self.p[best.1 as usize].count };
+        (best.0, best.1, count)
     }
 
-    /// The earliest collision of i (at `now`) with a particle that `visit` enumerates.
-    fn best_collision(&self, i: usize, visit: impl Fn(&Self, &mut dyn FnMut(usize))) -> (f64, u32, u32) {
-        let ki = self.p[i].kind;
-        let mut found = (f64::INFINITY, NONE);
-        visit(self, &mut |j| {
-            if j != i {
-                if let Some((s, _)) = self.pair_contact(ki, self.p[j].kind) {
-                    let t = self.pair_time(i, j, s);
-                    if t < found.0 {
-                        found = (t, j as u32);
-                    }
-                }
-            }
-        });
-        let count = if found.1 == NONE {
-            0
-        } else {
-            self.p[found.1 as usize].count
-        };
-        (found.0, found.1, count)
+    /// The earliest collision of i with the particles of the cells in `ranges`.
+    fn scan(&mut self, i: usize, ranges: [[Option<usize>; 3]; 3]) -> (f64, u32, u32) {
+        let mut ids = std::mem::take(&mut self.scratch);
+        ids.clear();
+        self.gather(ranges, &mut ids);
+        let best = self.best_collision(i, &ids);
+        self.scratch = ids;
+        best
     }
 
     /// Whether i's stored collision is still valid: its partner has not changed velocity since
@@ -614,7 +648,7 @@ impl Md {
     fn predict(&mut self, i: usize) {
         debug_assert_eq!(self.p[i].t, self.now);
         let c = self.cell[i] as usize;
-        self.coll[i] = self.best_collision(i, |md, f| md.for_neighbours(c, f));
+        self.coll[i] = self.scan(i, self.block(c));
         self.schedule(i);
     }
 
@@ -626,8 +660,7 @@ impl Md {
             return;
         }
         let c = self.cell[i] as usize;
-        let step = if up { 1 } else { -1 };
-        let candidate = self.best_collision(i, |md, f| md.for_new_layer(c, axis, step, f));
+        let candidate = self.scan(i, self.layer(c, axis, up));
         if candidate.0 < self.coll[i].0 {
             self.coll[i] = candidate;
         }
