@@ -26,8 +26,6 @@ use std::fmt;
 
 type Rng = Xoshiro256PlusPlus;
 
-/// Events per particle between two renumberings of the particles in cell order.
-const REORDER_EVERY: u64 = 1;
 const NONE: u32 = u32::MAX;
 
 /// A thermal wall: temperature (units of T−) and speed along x.
@@ -117,12 +115,42 @@ impl fmt::Display for MdError {
 
 impl std::error::Error for MdError {}
 
+/// What a particle's scheduled event is (a collision: the one in its `Plan`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 enum Event {
     None,
-    Collision { partner: u32, count: u32 },
+    Collision,
     Cross { axis: u8, up: bool },
     Wall { top: bool },
+}
+
+/// A particle's own bookkeeping, read once per event of it (half a cache line).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[repr(align(32))]
+struct Plan {
+    /// Best predicted collision: time, partner (NONE: none in reach) and the partner's
+    /// velocity-change counter then (the prediction holds while the counter is unchanged).
+    coll_time: f64,
+    partner: u32,
+    partner_count: u16,
+    event: Event,
+    /// Time of the particle's last collision (TC model).
+    last: f64,
+    /// The particle's cell.
+    cell: u32,
+}
+
+impl Plan {
+    fn new(cell: usize) -> Self {
+        Plan {
+            coll_time: f64::INFINITY,
+            partner: NONE,
+            partner_count: 0,
+            event: Event::None,
+            last: f64::NEG_INFINITY,
+            cell: cell as u32,
+        }
+    }
 }
 
 /// Per-kind constants (0 = gas, 1 = impurity).
@@ -132,15 +160,16 @@ struct Kind {
     radius: f64,
 }
 
-/// One particle: position (at its own time `t`), velocity, velocity-change counter and kind
-/// (0 = gas, 1 = impurity), in one cache line.
+/// One particle, in one cache line: position (at its own time `t`), velocity,
+/// velocity-change counter (wrapping: a stored prediction is checked
+/// long before 2^16 changes of its partner) and kind (0 = gas, 1 = impurity).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[repr(align(64))]
 struct Particle {
     r: [f64; 3],
     t: f64,
     v: [f64; 3],
-    count: u32,
+    count: u16,
     kind: u8,
 }
 
@@ -154,17 +183,11 @@ pub struct Md {
     cells: [usize; 3],
     width: [f64; 3],
     p: Vec<Particle>,
-    last: Vec<f64>,
-    cell: Vec<u32>,
+    plan: Vec<Plan>,
+    /// Cell lists: the first particle of each cell, and the next particle of each particle's
+    /// cell (a small array, mostly in cache, unlike the particles).
     head: Vec<u32>,
     next: Vec<u32>,
-    prev: Vec<u32>,
-    event: Vec<Event>,
-    /// Best predicted collision of each particle: (time, partner, partner's count then).
-    coll: Vec<(f64, u32, u32)>,
-    /// The cells in Morton (Z-curve) order: particles are renumbered in this order, so that
-    /// cells close in space are close in memory along all axes.
-    cell_order: Vec<u32>,
     heap: EventHeap,
     /// Whether the box is periodic along each axis.
     wrap: [bool; 3],
@@ -296,14 +319,9 @@ impl Md {
             cells,
             width,
             p: Vec::with_capacity(n),
-            last: vec![f64::NEG_INFINITY; n],
-            cell: Vec::with_capacity(n),
+            plan: Vec::with_capacity(n),
             head: vec![NONE; total_cells],
             next: vec![NONE; n],
-            prev: vec![NONE; n],
-            event: vec![Event::None; n],
-            coll: vec![(f64::INFINITY, NONE, 0); n],
-            cell_order: Vec::new(),
             heap: EventHeap::new(n),
             wrap: [true, periodic_y, d == 3],
             contact: [[0.0; 2]; 2],
@@ -322,7 +340,6 @@ impl Md {
             pending_loss: vec![0.0; cells[1]],
             setup,
         };
-        md.cell_order = md.morton_order();
         md.contact = md.contact_table();
         md.place()?;
         for i in 0..n {
@@ -411,7 +428,7 @@ impl Md {
                     self.p.pop();
                     continue;
                 }
-                self.cell.push(c as u32);
+                self.plan.push(Plan::new(c));
                 self.insert(i, c);
                 placed = true;
                 break;
@@ -471,49 +488,24 @@ impl Md {
     }
 
     fn insert(&mut self, i: usize, c: usize) {
-        let h = self.head[c];
-        self.next[i] = h;
-        self.prev[i] = NONE;
-        if h != NONE {
-            self.prev[h as usize] = i as u32;
-        }
+        self.next[i] = self.head[c];
         self.head[c] = i as u32;
-        self.cell[i] = c as u32;
+        self.plan[i].cell = c as u32;
     }
 
+    /// Unlink i from its cell's list (a walk along a list of about `cell_occupancy` particles).
     fn remove(&mut self, i: usize) {
-        let (p, n) = (self.prev[i], self.next[i]);
-        if p != NONE {
-            self.next[p as usize] = n;
-        } else {
-            self.head[self.cell[i] as usize] = n;
+        let c = self.plan[i].cell as usize;
+        let after = self.next[i];
+        if self.head[c] == i as u32 {
+            self.head[c] = after;
+            return;
         }
-        if n != NONE {
-            self.prev[n as usize] = p;
+        let mut j = self.head[c] as usize;
+        while self.next[j] != i as u32 {
+            j = self.next[j] as usize;
         }
-    }
-
-    fn morton_order(&self) -> Vec<u32> {
-        let spread = |mut x: u64| {
-            let mut out = 0u64;
-            let mut bit = 0;
-            while x > 0 {
-                out |= (x & 1) << (3 * bit);
-                x >>= 1;
-                bit += 1;
-            }
-            out
-        };
-        let total = self.cells[0] * self.cells[1] * self.cells[2];
-        let mut cells: Vec<(u64, u32)> = (0..total)
-            .map(|c| {
-                let cc = self.coords_of(c);
-                let code = spread(cc[0] as u64) | (spread(cc[1] as u64) << 1) | (spread(cc[2] as u64) << 2);
-                (code, c as u32)
-            })
-            .collect();
-        cells.sort_unstable();
-        cells.into_iter().map(|(_, c)| c).collect()
+        self.next[j] = after;
     }
 
     /// The cell coordinates along `axis` at offsets −1, 0, +1 from `c` (None beyond a wall;
@@ -604,7 +596,7 @@ impl Md {
     /// The earliest collision of i (at `now`) with one of `candidates`: (time, partner,
     /// partner's velocity-change counter), or (∞, NONE, 0).
     #[inline]
-    fn best_collision(&self, i: usize, candidates: &[u32]) -> (f64, u32, u32) {
+    fn best_collision(&self, i: usize, candidates: &[u32]) -> (f64, u32, u16) {
         let pi = self.p[i];
         let contact = self.contact[pi.kind as usize];
         let mut best = (f64::INFINITY, NONE);
@@ -628,7 +620,7 @@ impl Md {
     }
 
     /// The earliest collision of i with the particles of the cells in `ranges`.
-    fn scan(&mut self, i: usize, ranges: [[Option<usize>; 3]; 3]) -> (f64, u32, u32) {
+    fn scan(&mut self, i: usize, ranges: [[Option<usize>; 3]; 3]) -> (f64, u32, u16) {
         let mut ids = std::mem::take(&mut self.scratch);
         ids.clear();
         self.gather(ranges, &mut ids);
@@ -640,15 +632,23 @@ impl Md {
     /// Whether i's stored collision is still valid: its partner has not changed velocity since
     /// (or there was no partner in reach, which stays true until i's own velocity changes).
     fn collision_valid(&self, i: usize) -> bool {
-        let (_, j, count) = self.coll[i];
-        j == NONE || self.p[j as usize].count == count
+        let plan = &self.plan[i];
+        plan.partner == NONE || self.p[plan.partner as usize].count == plan.partner_count
+    }
+
+    fn set_collision(&mut self, i: usize, (time, partner, count): (f64, u32, u16)) {
+        let plan = &mut self.plan[i];
+        plan.coll_time = time;
+        plan.partner = partner;
+        plan.partner_count = count;
     }
 
     /// Predict the next event of particle i (which must be at `now`) against all 3^d cells.
     fn predict(&mut self, i: usize) {
         debug_assert_eq!(self.p[i].t, self.now);
-        let c = self.cell[i] as usize;
-        self.coll[i] = self.scan(i, self.block(c));
+        let c = self.plan[i].cell as usize;
+        let best = self.scan(i, self.block(c));
+        self.set_collision(i, best);
         self.schedule(i);
     }
 
@@ -659,10 +659,10 @@ impl Md {
             self.predict(i);
             return;
         }
-        let c = self.cell[i] as usize;
+        let c = self.plan[i].cell as usize;
         let candidate = self.scan(i, self.layer(c, axis, up));
-        if candidate.0 < self.coll[i].0 {
-            self.coll[i] = candidate;
+        if candidate.0 < self.plan[i].coll_time {
+            self.set_collision(i, candidate);
         }
         self.schedule(i);
     }
@@ -671,12 +671,11 @@ impl Md {
     fn schedule(&mut self, i: usize) {
         let mut best = f64::INFINITY;
         let mut event = Event::None;
-        let (t, partner, count) = self.coll[i];
-        if partner != NONE && self.p[partner as usize].count == count {
-            best = t;
-            event = Event::Collision { partner, count };
+        if self.plan[i].partner != NONE && self.collision_valid(i) {
+            best = self.plan[i].coll_time;
+            event = Event::Collision;
         }
-        let c = self.cell[i] as usize;
+        let c = self.plan[i].cell as usize;
         let cc = self.coords_of(c);
         let (r, v) = (self.p[i].r, self.p[i].v);
         let origin = [0.0, -0.5 * self.length[1], 0.0];
@@ -709,7 +708,7 @@ impl Md {
                 event = Event::Wall { top };
             }
         }
-        self.event[i] = event;
+        self.plan[i].event = event;
         self.heap.update(i, best);
     }
 
@@ -769,14 +768,10 @@ impl Md {
             }
             self.now = t;
             self.events += 1;
-            if self.events.is_multiple_of(REORDER_EVERY * self.p.len() as u64) {
-                self.reorder();
-                continue;
-            }
-            match self.event[i] {
-                Event::Collision { partner, count } => {
-                    let j = partner as usize;
-                    if self.p[j].count != count {
+            match self.plan[i].event {
+                Event::Collision => {
+                    let j = self.plan[i].partner as usize;
+                    if !self.collision_valid(i) {
                         self.sync(i, &mut block);
                         self.predict(i);
                     } else {
@@ -808,57 +803,10 @@ impl Md {
         }
     }
 
-    /// Renumber the particles in cell order, so that a prediction reads neighbouring memory
-    /// (particles drift through the cells, so this is redone every few events per particle).
-    /// Partners in stored predictions, the cell lists and the heap follow the new numbering.
-    fn reorder(&mut self) {
-        let n = self.p.len();
-        let mut order = Vec::with_capacity(n);
-        for &c in &self.cell_order {
-            let mut j = self.head[c as usize];
-            while j != NONE {
-                order.push(j as usize);
-                j = self.next[j as usize];
-            }
-        }
-        let mut new_index = vec![0u32; n];
-        for (new, &old) in order.iter().enumerate() {
-            new_index[old] = new as u32;
-        }
-        let remap = |j: u32| if j == NONE { NONE } else { new_index[j as usize] };
-        let keys: Vec<f64> = order.iter().map(|&old| self.heap.key(old)).collect();
-        self.p = order.iter().map(|&old| self.p[old]).collect();
-        self.last = order.iter().map(|&old| self.last[old]).collect();
-        self.cell = order.iter().map(|&old| self.cell[old]).collect();
-        self.coll = order
-            .iter()
-            .map(|&old| {
-                let (t, j, c) = self.coll[old];
-                (t, remap(j), c)
-            })
-            .collect();
-        self.event = order
-            .iter()
-            .map(|&old| match self.event[old] {
-                Event::Collision { partner, count } => Event::Collision {
-                    partner: remap(partner),
-                    count,
-                },
-                e => e,
-            })
-            .collect();
-        self.head.fill(NONE);
-        for i in (0..n).rev() {
-            let c = self.cell[i] as usize;
-            self.insert(i, c);
-        }
-        self.heap = EventHeap::from_keys(&keys);
-    }
-
     fn collide(&mut self, i: usize, j: usize, block: &mut Option<&mut Block>) {
         let (ki, kj) = (self.p[i].kind, self.p[j].kind);
         let (s, mut alpha) = self.pair_contact(ki, kj).expect("colliding kinds");
-        if self.now - self.last[i] < self.setup.tc || self.now - self.last[j] < self.setup.tc {
+        if self.now - self.plan[i].last < self.setup.tc || self.now - self.plan[j].last < self.setup.tc {
             alpha = 1.0;
             self.tc_collisions += 1;
         }
@@ -882,8 +830,8 @@ impl Md {
         self.virial += s * impulse;
         self.p[i].count = self.p[i].count.wrapping_add(1);
         self.p[j].count = self.p[j].count.wrapping_add(1);
-        self.last[i] = self.now;
-        self.last[j] = self.now;
+        self.plan[i].last = self.now;
+        self.plan[j].last = self.now;
         if ki == 0 && kj == 0 {
             self.collisions += 1;
             let slab = self.slab_of(self.p[i].r[1]);
@@ -900,7 +848,7 @@ impl Md {
     }
 
     fn cross(&mut self, i: usize, axis: usize, up: bool) {
-        let mut cc = self.coords_of(self.cell[i] as usize);
+        let mut cc = self.coords_of(self.plan[i].cell as usize);
         let n = self.cells[axis];
         if up {
             cc[axis] += 1;
