@@ -38,8 +38,8 @@ pub struct MdBenchArgs {
     /// instruction counters: the same work whatever the machine's speed).
     #[arg(long)]
     pub collisions: Option<u64>,
-    /// Mean particles per cell (the engine's default is 1).
-    #[arg(long, default_value_t = 1.0)]
+    /// Mean particles per cell (the engine's default, md.cell_occupancy).
+    #[arg(long, default_value_t = granseg_core::params::DEFAULT_CELL_OCCUPANCY)]
     pub cell_occupancy: f64,
     /// Output format (table or json).
     #[arg(long, value_enum, default_value = "table")]

@@ -36,7 +36,7 @@ Optional tables (defaults in brackets):
   [md]      phi [0.0071 packing fraction]  impurities [2% of particles]
             impurity_alpha [none: impurities pass through each other]
             tc [1e-5 mean free times: TC model against inelastic collapse]
-            cell_occupancy [1 particle per cell]  kick_interval [0.1 mean free times, Case I]
+            cell_occupancy [0.6 particles per cell]  kick_interval [0.1 mean free times, Case I]
             sample_interval [0.2 mean free times]
   [output]  bins [4 per mean free path]  bulk_exclusion [2 local mean free paths at each wall]
             blocks [10: sampling blocks per replica, for the error bars]

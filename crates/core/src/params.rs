@@ -109,6 +109,11 @@ pub struct DsmcSettings {
     pub forcing_memory: usize,
 }
 
+/// Default mean number of particles per MD cell: `granseg bench md --cell-occupancy` measured
+/// 0.5-0.7 fastest at φ = 0.0071, 0.1 and 0.3 (10-30% above 1 particle per cell; cells are
+/// never narrower than a contact distance).
+pub const DEFAULT_CELL_OCCUPANCY: f64 = 0.6;
+
 /// MD settings, all validated; times in mean free times τ̄ = λ̄/√(8T−/(πm)).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MdSettings {
@@ -367,7 +372,12 @@ fn md_settings(config: &Config, dim: Dim, particles: usize) -> Result<MdSettings
         impurities,
         impurity_alpha,
         tc: within("md.tc", m.tc.unwrap_or(1e-5), 0.0, 1.0)?,
-        cell_occupancy: within("md.cell_occupancy", m.cell_occupancy.unwrap_or(1.0), 0.01, 100.0)?,
+        cell_occupancy: within(
+            "md.cell_occupancy",
+            m.cell_occupancy.unwrap_or(DEFAULT_CELL_OCCUPANCY),
+            0.01,
+            100.0,
+        )?,
         kick_interval: within("md.kick_interval", m.kick_interval.unwrap_or(0.1), 1e-4, 10.0)?,
         sample_interval: within("md.sample_interval", m.sample_interval.unwrap_or(0.2), 1e-4, 100.0)?,
     })

@@ -7,10 +7,15 @@
 //! around them. Particles are advanced lazily: each stores the time of its position.
 //!
 //! Cells: the box is cut into cells at least as wide as the largest contact distance, and wide
-//! enough to hold about `cell_occupancy` particles on average (default 1): in a dilute gas
+//! enough to hold about `cell_occupancy` particles on average (default 0.6): in a dilute gas
 //! (φ = 0.0071, λ̄ ≈ 17σ) cells of one diameter would make nearly every event a cell crossing;
-//! cells of n^{−1/3} ≈ 4σ cut the crossings per collision to a few while a prediction still
-//! looks at only ~27 particles.
+//! cells of (0.6/n)^{1/3} ≈ 3.5σ make ~14 events per collision while a crossing looks at only
+//! the ~5 particles of the new layer of cells. Larger cells mean fewer crossings but more
+//! candidates per prediction; `granseg bench md --cell-occupancy` measured 0.5-0.7 fastest.
+//!
+//! Speed: the cost of an event is the scan of its candidates (prefetched as they are found, so
+//! their cache misses overlap), the heap update (a 4-ary heap, children in one cache line) and
+//! the particle's own data (its `Particle` and `Plan`, one aligned line each).
 //!
 //! Units inside the engine: σ = m = 1, T− = 1; the sampler gets positions and times in mean
 //! free paths λ̄ (as the DSMC engine gives them).
@@ -115,6 +120,20 @@ impl fmt::Display for MdError {
 
 impl std::error::Error for MdError {}
 
+/// Up to three cell coordinates along one axis.
+#[derive(Debug, Clone, Copy)]
+struct Span {
+    at: [usize; 3],
+    len: usize,
+}
+
+impl Span {
+    #[inline]
+    fn cells(&self) -> &[usize] {
+        &self.at[..self.len]
+    }
+}
+
 /// What a particle's scheduled event is (a collision: the one in its `Plan`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 enum Event {
@@ -191,6 +210,9 @@ pub struct Md {
     heap: EventHeap,
     /// Whether the box is periodic along each axis.
     wrap: [bool; 3],
+    /// The period along each axis (∞ along a bounded or unused one), and its half.
+    image: [f64; 3],
+    half_image: [f64; 3],
     /// Contact distances by kinds (see `contact_table`).
     contact: [[f64; 2]; 2],
     /// Candidates of the current scan (reused buffer).
@@ -226,22 +248,21 @@ fn prefetch<T>(x: &T) {
 
 /// Time until two spheres at separation `dr` with relative velocity `dv` touch at distance
 /// `contact`: ∞ if they miss or move apart, 0 if they already overlap and approach.
+///
+/// Written without branches on the outcome (about half the candidates move apart, at random):
+/// the root is computed always and discarded by a select.
 #[inline]
 fn contact_delay(dr: [f64; 3], dv: [f64; 3], contact: f64) -> f64 {
     let b = dot(dr, dv);
-    if b >= 0.0 {
-        return f64::INFINITY;
-    }
-    let dv2 = dot(dv, dv);
     let gap = dot(dr, dr) - contact * contact;
-    let disc = b * b - dv2 * gap;
-    if disc < 0.0 {
-        return f64::INFINITY;
+    let disc = b * b - dot(dv, dv) * gap;
+    let t = gap / (disc.max(0.0).sqrt() - b);
+    let hits = (b < 0.0) & (disc >= 0.0);
+    if hits {
+        t.max(0.0)
+    } else {
+        f64::INFINITY
     }
-    if gap <= 0.0 {
-        return 0.0;
-    }
-    gap / (-b + disc.sqrt())
 }
 
 #[inline]
@@ -324,6 +345,8 @@ impl Md {
             next: vec![NONE; n],
             heap: EventHeap::new(n),
             wrap: [true, periodic_y, d == 3],
+            image: [0.0; 3],
+            half_image: [0.0; 3],
             contact: [[0.0; 2]; 2],
             scratch: Vec::new(),
             now: 0.0,
@@ -341,6 +364,8 @@ impl Md {
             setup,
         };
         md.contact = md.contact_table();
+        md.image = [0, 1, 2].map(|k| if md.wrap[k] { md.length[k] } else { f64::INFINITY });
+        md.half_image = md.image.map(|l| 0.5 * l);
         md.place()?;
         for i in 0..n {
             md.predict(i);
@@ -508,57 +533,76 @@ impl Md {
         self.next[j] = after;
     }
 
-    /// The cell coordinates along `axis` at offsets −1, 0, +1 from `c` (None beyond a wall;
-    /// only the 0 offset along an unused axis).
+    /// The cell coordinates along `axis` at offsets −1, 0, +1 from `c`, wrapped around a
+    /// periodic axis, cut at a wall, and only `c` itself along an unused axis.
     #[inline]
-    fn around(&self, axis: usize, c: usize) -> [Option<usize>; 3] {
+    fn around(&self, axis: usize, c: usize) -> Span {
         let n = self.cells[axis];
+        let mut span = Span { at: [c; 3], len: 1 };
         if n == 1 {
-            return [None, Some(0), None];
+            return span;
         }
-        let wraps = self.wrap[axis];
-        let below = if c > 0 { Some(c - 1) } else { wraps.then_some(n - 1) };
-        let above = if c + 1 < n { Some(c + 1) } else { wraps.then_some(0) };
-        [below, Some(c), above]
+        let mut push = |x: usize| {
+            span.at[span.len] = x;
+            span.len += 1;
+        };
+        if c > 0 {
+            push(c - 1);
+        } else if self.wrap[axis] {
+            push(n - 1);
+        }
+        if c + 1 < n {
+            push(c + 1);
+        } else if self.wrap[axis] {
+            push(0);
+        }
+        span
     }
 
-    /// The 3^d block of cells around cell c, as coordinate ranges per axis.
+    /// The 3^d block of cells around cell c.
     #[inline]
-    fn block(&self, c: usize) -> [[Option<usize>; 3]; 3] {
+    fn block(&self, c: usize) -> [Span; 3] {
         let cc = self.coords_of(c);
-        [0, 1, 2].map(|k| self.around(k, cc[k]))
+        [self.around(0, cc[0]), self.around(1, cc[1]), self.around(2, cc[2])]
     }
 
     /// The layer of the block around c on the `up` side along `axis`: the cells that became
-    /// neighbours by a crossing into c.
+    /// neighbours by a crossing into c (none beyond a wall).
     #[inline]
-    fn layer(&self, c: usize, axis: usize, up: bool) -> [[Option<usize>; 3]; 3] {
-        let mut ranges = self.block(c);
-        ranges[axis] = [None, ranges[axis][if up { 2 } else { 0 }], None];
-        ranges
+    fn layer(&self, c: usize, axis: usize, up: bool) -> [Span; 3] {
+        let cc = self.coords_of(c);
+        let mut block = [self.around(0, cc[0]), self.around(1, cc[1]), self.around(2, cc[2])];
+        let n = self.cells[axis];
+        let side = if up {
+            (cc[axis] + 1 < n)
+                .then_some(cc[axis] + 1)
+                .or(self.wrap[axis].then_some(0))
+        } else {
+            cc[axis].checked_sub(1).or(self.wrap[axis].then_some(n - 1))
+        };
+        block[axis] = match side {
+            Some(x) => Span { at: [x; 3], len: 1 },
+            None => Span { at: [0; 3], len: 0 },
+        };
+        block
     }
 
-    /// Append the particles of the cells in `ranges` to `out`. The cell heads are read first
-    /// and every particle is prefetched as it is found, so the cache misses overlap instead of
-    /// waiting for each other.
+    /// Append the particles of the cells in `block` to `out`, prefetching each as it is found
+    /// so that their cache misses overlap.
     #[inline]
-    fn gather(&self, ranges: [[Option<usize>; 3]; 3], out: &mut Vec<u32>) {
-        let mut heads = [NONE; 27];
-        let mut cells = 0;
-        for z in ranges[2].into_iter().flatten() {
-            for y in ranges[1].into_iter().flatten() {
-                for x in ranges[0].into_iter().flatten() {
-                    heads[cells] = self.head[self.cell_index([x, y, z])];
-                    cells += 1;
+    fn gather(&self, block: [Span; 3], out: &mut Vec<u32>) {
+        let [xs, ys, zs] = block;
+        for &z in zs.cells() {
+            for &y in ys.cells() {
+                let row = (z * self.cells[1] + y) * self.cells[0];
+                for &x in xs.cells() {
+                    let mut j = self.head[row + x];
+                    while j != NONE {
+                        prefetch(&self.p[j as usize]);
+                        out.push(j);
+                        j = self.next[j as usize];
+                    }
                 }
-            }
-        }
-        for &head in &heads[..cells] {
-            let mut j = head;
-            while j != NONE {
-                prefetch(&self.p[j as usize]);
-                out.push(j);
-                j = self.next[j as usize];
             }
         }
     }
@@ -574,14 +618,11 @@ impl Md {
     #[inline]
     fn separation(&self, a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
         let mut dr = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
-        for (k, x) in dr.iter_mut().enumerate() {
-            if self.wrap[k] {
-                let l = self.length[k];
-                if *x > 0.5 * l {
-                    *x -= l;
-                } else if *x < -0.5 * l {
-                    *x += l;
-                }
+        for (x, (l, half)) in dr.iter_mut().zip(self.image.iter().zip(self.half_image)) {
+            if *x > half {
+                *x -= l;
+            } else if *x < -half {
+                *x += l;
             }
         }
         dr
@@ -603,27 +644,35 @@ impl Md {
         for &j in candidates {
             let pj = &self.p[j as usize];
             let s = contact[pj.kind as usize];
-            if j as usize == i || s < 0.0 {
-                continue;
-            }
             let dt = self.now - pj.t;
-            let rj = [pj.r[0] + pj.v[0] * dt, pj.r[1] + pj.v[1] * dt, pj.r[2] + pj.v[2] * dt];
-            let dr = self.separation(pi.r, rj);
-            let dv = [pi.v[0] - pj.v[0], pi.v[1] - pj.v[1], pi.v[2] - pj.v[2]];
+            let mut dr = [0.0; 3];
+            let mut dv = [0.0; 3];
+            for k in 0..3 {
+                let x = pi.r[k] - (pj.r[k] + pj.v[k] * dt);
+                // Minimum image as selects (the period is ∞ along a bounded axis).
+                let up = if x < -self.half_image[k] { self.image[k] } else { 0.0 };
+                let down = if x > self.half_image[k] { self.image[k] } else { 0.0 };
+                dr[k] = x + up - down;
+                dv[k] = pi.v[k] - pj.v[k];
+            }
             let t = self.now + contact_delay(dr, dv, s);
-            if t < best.0 {
+            if t < best.0 && j as usize != i && s >= 0.0 {
                 best = (t, j);
             }
         }
-        let count = if best.1 == NONE { 0 } else { self.p[best.1 as usize].count };
+        let count = if best.1 == NONE {
+            0
+        } else {
+            self.p[best.1 as usize].count
+        };
         (best.0, best.1, count)
     }
 
     /// The earliest collision of i with the particles of the cells in `ranges`.
-    fn scan(&mut self, i: usize, ranges: [[Option<usize>; 3]; 3]) -> (f64, u32, u16) {
+    fn scan(&mut self, i: usize, block: [Span; 3]) -> (f64, u32, u16) {
         let mut ids = std::mem::take(&mut self.scratch);
         ids.clear();
-        self.gather(ranges, &mut ids);
+        self.gather(block, &mut ids);
         let best = self.best_collision(i, &ids);
         self.scratch = ids;
         best
@@ -768,6 +817,11 @@ impl Md {
             }
             self.now = t;
             self.events += 1;
+            // Bring the likely next particle into the cache while this event is processed.
+            if let Some(next) = self.heap.runner_up() {
+                prefetch(&self.plan[next]);
+                prefetch(&self.p[next]);
+            }
             match self.plan[i].event {
                 Event::Collision => {
                     let j = self.plan[i].partner as usize;

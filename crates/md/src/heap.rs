@@ -1,100 +1,131 @@
-//! An indexed binary min-heap: one entry per particle, keyed by the time of its next event,
-//! updated in place (O(log N)) when the particle's prediction changes. Each entry holds its
-//! key, so a sift compares neighbouring memory instead of chasing particle indices.
+//! The event calendar: an indexed 4-ary min-heap, one entry per particle, keyed by the time
+//! of its next event and updated in place (O(log N)) when the particle's prediction changes.
+//!
+//! The four children of a node share one cache line (entries of 16 bytes, grouped and
+//! aligned by fours), so a sift reads one line per level over half the levels of a binary
+//! heap, and writes back half as many positions.
 
 use serde::{Deserialize, Serialize};
 
+/// One heap entry: event time and particle.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+struct Slot {
+    time: f64,
+    particle: u32,
+}
+
+/// Four entries in one cache line: the children of one node.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[repr(align(64))]
+struct Group([Slot; 4]);
+
+const ARITY: usize = 4;
+
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct EventHeap {
-    /// (event time, particle) in heap order.
-    heap: Vec<(f64, u32)>,
-    /// Position of each particle in `heap`.
+    /// Node k is lane (k + 3) % 4 of group (k + 3) / 4, so the children 4k+1..4k+4 of node k
+    /// are exactly group k + 1.
+    groups: Vec<Group>,
+    /// Heap node of each particle.
     pos: Vec<u32>,
 }
 
 impl EventHeap {
     /// All `n` particles with event time +∞.
     pub fn new(n: usize) -> Self {
-        EventHeap {
-            heap: (0..n as u32).map(|i| (f64::INFINITY, i)).collect(),
-            pos: (0..n as u32).collect(),
+        let empty = Slot {
+            time: f64::INFINITY,
+            particle: u32::MAX,
+        };
+        let mut heap = EventHeap {
+            groups: vec![Group([empty; 4]); (n + 3).div_ceil(ARITY)],
+            pos: vec![0; n],
+        };
+        for i in 0..n {
+            heap.put(
+                i,
+                Slot {
+                    time: f64::INFINITY,
+                    particle: i as u32,
+                },
+            );
         }
+        heap
     }
 
-    /// A heap of the given event times (particle i has time `keys[i]`).
-    pub fn from_keys(keys: &[f64]) -> Self {
-        let mut h = EventHeap::new(keys.len());
-        for (i, &k) in keys.iter().enumerate() {
-            h.heap[i].0 = k;
-        }
-        for p in (0..keys.len() / 2).rev() {
-            h.sift_down(p);
-        }
-        h
-    }
-
-    /// The event time of particle i.
     #[inline]
-    pub fn key(&self, i: usize) -> f64 {
-        self.heap[self.pos[i] as usize].0
+    fn get(&self, k: usize) -> Slot {
+        self.groups[(k + 3) / ARITY].0[(k + 3) % ARITY]
+    }
+
+    /// Store `slot` at node k and record the particle's position.
+    #[inline]
+    fn put(&mut self, k: usize, slot: Slot) {
+        self.groups[(k + 3) / ARITY].0[(k + 3) % ARITY] = slot;
+        self.pos[slot.particle as usize] = k as u32;
     }
 
     /// The particle with the earliest event, and its time.
     #[inline]
     pub fn min(&self) -> (usize, f64) {
-        let (t, i) = self.heap[0];
-        (i as usize, t)
+        let s = self.get(0);
+        (s.particle as usize, s.time)
+    }
+
+    /// The particle with the earliest event after the first (the earliest child of the root):
+    /// the next to come unless the first one's new event comes sooner.
+    #[inline]
+    pub fn runner_up(&self) -> Option<usize> {
+        let best = self.groups.get(1)?.0.iter().min_by(|a, b| a.time.total_cmp(&b.time))?;
+        (best.particle != u32::MAX).then_some(best.particle as usize)
     }
 
     /// Set the event time of particle i.
     #[inline]
     pub fn update(&mut self, i: usize, time: f64) {
-        let p = self.pos[i] as usize;
-        let old = self.heap[p].0;
-        self.heap[p].0 = time;
+        let k = self.pos[i] as usize;
+        let old = self.get(k).time;
+        let slot = Slot {
+            time,
+            particle: i as u32,
+        };
         if time < old {
-            self.sift_up(p);
+            self.sift_up(k, slot);
         } else {
-            self.sift_down(p);
+            self.sift_down(k, slot);
         }
     }
 
-    fn sift_up(&mut self, mut p: usize) {
-        let entry = self.heap[p];
-        while p > 0 {
-            let parent = (p - 1) / 2;
-            if entry.0 < self.heap[parent].0 {
-                self.heap[p] = self.heap[parent];
-                self.pos[self.heap[p].1 as usize] = p as u32;
-                p = parent;
+    fn sift_up(&mut self, mut k: usize, slot: Slot) {
+        while k > 0 {
+            let parent = (k - 1) / ARITY;
+            let above = self.get(parent);
+            if slot.time < above.time {
+                self.put(k, above);
+                k = parent;
             } else {
                 break;
             }
         }
-        self.heap[p] = entry;
-        self.pos[entry.1 as usize] = p as u32;
+        self.put(k, slot);
     }
 
-    fn sift_down(&mut self, mut p: usize) {
-        let n = self.heap.len();
-        let entry = self.heap[p];
-        loop {
-            let l = 2 * p + 1;
-            if l >= n {
-                break;
-            }
-            let r = l + 1;
-            let c = if r < n && self.heap[r].0 < self.heap[l].0 { r } else { l };
-            if self.heap[c].0 < entry.0 {
-                self.heap[p] = self.heap[c];
-                self.pos[self.heap[p].1 as usize] = p as u32;
-                p = c;
+    /// Move `slot` down from node k. Lanes past the last node hold +∞ and are never chosen.
+    fn sift_down(&mut self, mut k: usize, slot: Slot) {
+        while k + 1 < self.groups.len() {
+            let c = &self.groups[k + 1].0;
+            let low = if c[1].time < c[0].time { 1 } else { 0 };
+            let high = if c[3].time < c[2].time { 3 } else { 2 };
+            let lane = if c[high].time < c[low].time { high } else { low };
+            let child = c[lane];
+            if child.time < slot.time {
+                self.put(k, child);
+                k = ARITY * k + 1 + lane;
             } else {
                 break;
             }
         }
-        self.heap[p] = entry;
-        self.pos[entry.1 as usize] = p as u32;
+        self.put(k, slot);
     }
 }
 
@@ -123,9 +154,26 @@ mod tests {
     }
 
     #[test]
-    fn heapify_from_keys() {
-        let h = EventHeap::from_keys(&[4.0, 2.0, 7.0, 1.5, 9.0]);
-        assert_eq!(h.min(), (3, 1.5));
-        assert_eq!(h.key(2), 7.0);
+    fn sorts_many_random_times() {
+        // A linear congruential sequence of times through a heap of 1000 comes out sorted.
+        let n = 1000;
+        let mut h = EventHeap::new(n);
+        let mut x: u64 = 12345;
+        let mut times = Vec::new();
+        for i in 0..n {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            let t = (x >> 11) as f64 / (1u64 << 53) as f64;
+            times.push(t);
+            h.update(i, t);
+        }
+        times.sort_by(f64::total_cmp);
+        let popped: Vec<f64> = (0..n)
+            .map(|_| {
+                let (i, t) = h.min();
+                h.update(i, f64::INFINITY);
+                t
+            })
+            .collect();
+        assert_eq!(popped, times);
     }
 }

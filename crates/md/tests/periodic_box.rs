@@ -19,7 +19,7 @@ fn periodic(n: usize, phi: f64, alpha: f64, seed: u64) -> Md {
         omega: 1.0,
         impurity_alpha: None,
         tc: 0.0,
-        cell_occupancy: 1.0,
+        cell_occupancy: granseg_core::params::DEFAULT_CELL_OCCUPANCY,
         kicks: None,
         mean_free_path: 1.0,
         sample_interval: f64::INFINITY,
