@@ -41,6 +41,8 @@ Optional tables (defaults in brackets):
   [output]  bins [4 per mean free path]  bulk_exclusion [2 local mean free paths at each wall]
             blocks [10: sampling blocks per replica, for the error bars]
             sample_every [4: time steps between samples of the moments]
+            snapshots [false; MD only: DIR/snapshots.xyz, extended XYZ for OVITO, a frame
+            of replica 0 at the start of sampling and after each block]
 
 Writes DIR/profiles.csv (one row per bin, # header lines with the input, seed, version and
 units) and DIR/summary.json (chi, lambda with errors, the theory's values, uniformity checks,
@@ -149,6 +151,9 @@ pub fn run(args: &RunArgs) -> Result<()> {
     }
     output::write_profiles(&args.out.join("profiles.csv"), &params, &outcome.analysis)?;
     output::write_summary(&args.out.join("summary.json"), &outcome.summary)?;
+    if !outcome.snapshots.is_empty() {
+        output::write_snapshots(&args.out.join("snapshots.xyz"), &params, &outcome.snapshots)?;
+    }
     print_summary(&outcome.summary, &args.out);
     Ok(())
 }

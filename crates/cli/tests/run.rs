@@ -87,8 +87,80 @@ fn a_tiny_run_writes_profiles_and_summary() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+#[test]
+fn md_snapshots_are_extended_xyz_frames() {
+    let dir = scratch("xyz");
+    let input = dir.join("in.toml");
+    let text = TINY
+        .replace("engine = \"dsmc\"", "engine = \"md\"")
+        .replace("particles = 2000", "particles = 500")
+        + "[output]\nblocks = 3\nsnapshots = true\n";
+    std::fs::write(&input, text).unwrap();
+    let out = dir.join("out");
+    let o = granseg(&["run", input.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let xyz = std::fs::read_to_string(out.join("snapshots.xyz")).unwrap();
+    let lines: Vec<&str> = xyz.lines().collect();
+    // 500 gas particles + 2% impurities = 510 per frame; a frame at the start of sampling and
+    // after each of the 3 blocks.
+    let per_frame = 2 + 510;
+    assert_eq!(lines.len(), 4 * per_frame);
+    let mut times = Vec::new();
+    for frame in lines.chunks(per_frame) {
+        assert_eq!(frame[0], "510");
+        let comment = frame[1];
+        for key in [
+            "Lattice=\"",
+            "Origin=\"0 -",
+            "pbc=\"T F T\"",
+            "Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1",
+            "units=\"sigma=m=1",
+        ] {
+            assert!(comment.contains(key), "{key} missing in {comment}");
+        }
+        let time: f64 = comment
+            .split("Time=")
+            .nth(1)
+            .unwrap()
+            .split(' ')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap();
+        times.push(time);
+        let lattice: Vec<f64> = comment
+            .split('"')
+            .nth(1)
+            .unwrap()
+            .split(' ')
+            .map(|x| x.parse().unwrap())
+            .collect();
+        let (lx, ly, lz) = (lattice[0], lattice[4], lattice[8]);
+        let (mut gas, mut impurities) = (0, 0);
+        for line in &frame[2..] {
+            let f: Vec<&str> = line.split(' ').collect();
+            assert_eq!(f.len(), 8, "{line}");
+            let x: Vec<f64> = f[1..].iter().map(|v| v.parse().unwrap()).collect();
+            let radius = x[6];
+            assert!(x[0] >= 0.0 && x[0] <= lx && x[2] >= 0.0 && x[2] <= lz, "{line}");
+            assert!(x[1].abs() <= 0.5 * ly - radius + 1e-9, "inside the walls: {line}");
+            match f[0] {
+                "G" => {
+                    gas += 1;
+                    assert_eq!(radius, 0.5);
+                }
+                "I" => impurities += 1,
+                other => panic!("species {other}"),
+            }
+        }
+        assert_eq!((gas, impurities), (500, 10));
+    }
+    assert!(times.windows(2).all(|w| w[1] > w[0]), "{times:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// (edit of the tiny input, what the one-line message must contain)
-const BAD: [(&str, &str, &str); 9] = [
+const BAD: [(&str, &str, &str); 10] = [
     ("h = 10.0", "hh = 10.0", "unknown field `hh`"),
     ("alpha = 0.9\n[impurity]", "[impurity]", "missing field `alpha`"),
     (
@@ -118,6 +190,11 @@ const BAD: [(&str, &str, &str); 9] = [
         "geometry.u_plus = 1 is outside the allowed range: only in case = \"II\"",
     ),
     ("sample = 10", "sample = \"ten\"", "invalid type"),
+    (
+        "replicas = 2",
+        "replicas = 2\n[output]\nsnapshots = true",
+        "output.snapshots = true is outside the allowed range: false with engine = \"dsmc\"",
+    ),
 ];
 
 #[test]

@@ -129,6 +129,9 @@ pub struct OutputConfig {
     /// Moments are sampled every this many time steps (fluxes through the planes and the
     /// collisional and forcing energies are counted at every step); default 4.
     pub sample_every: Option<u32>,
+    /// MD only: write `snapshots.xyz` (extended XYZ, for OVITO) with a frame of replica 0 at
+    /// the start of sampling and after each sampling block; default false.
+    pub snapshots: Option<bool>,
 }
 
 /// A TOML input that could not be read, with its position.

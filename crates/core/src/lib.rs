@@ -17,7 +17,7 @@ pub mod sampler;
 
 pub use config::Config;
 pub use params::{Engine, FlowCase, ParameterError, Parameters, WallSpeeds};
-pub use replica::Replica;
+pub use replica::{Replica, Snapshot, SnapshotParticle};
 pub use sampler::{Block, Geometry};
 
 /// The units statement written into every output file.

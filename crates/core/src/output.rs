@@ -1,9 +1,11 @@
 //! Output files: `profiles.csv` (one row per bin, `#` header lines with every input
-//! parameter, the seed, the version and the units) and `summary.json`. Both are written
-//! atomically: a temporary file in the same folder, renamed over the target.
+//! parameter, the seed, the version and the units), `summary.json` and, for MD runs that ask,
+//! `snapshots.xyz` (extended XYZ). All are written atomically: a temporary file in the same
+//! folder, renamed over the target.
 
 use crate::analysis::Analysis;
 use crate::params::Parameters;
+use crate::replica::Snapshot;
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
 use std::path::Path;
@@ -114,4 +116,47 @@ pub fn write_summary(path: &Path, summary: &serde_json::Value) -> io::Result<()>
         serde_json::to_writer_pretty(&mut *w, summary)?;
         writeln!(w)
     })
+}
+
+/// `snapshots.xyz`: one extended-XYZ frame per snapshot, as OVITO and ASE read it. The comment
+/// line holds the cell (`Lattice`, `Origin`: y from −L_y/2), the periodic axes (`pbc`), the
+/// time and the units; each particle line is species (G gas, I impurity), position,
+/// velocity and radius. In d = 2 the cell's third vector is a unit length along z.
+pub fn write_snapshots(path: &Path, params: &Parameters, snapshots: &[Snapshot]) -> io::Result<()> {
+    write_atomically(path, |w| {
+        for s in snapshots {
+            write_frame(w, params, s)?;
+        }
+        Ok(())
+    })
+}
+
+fn write_frame(w: &mut dyn Write, params: &Parameters, s: &Snapshot) -> io::Result<()> {
+    let [lx, ly, lz] = s.lengths;
+    let lz = if lz > 0.0 { lz } else { 1.0 };
+    let flag = |p: bool| if p { "T" } else { "F" };
+    writeln!(w, "{}", s.particles.len())?;
+    writeln!(
+        w,
+        "Lattice=\"{lx} 0 0 0 {ly} 0 0 0 {lz}\" Origin=\"0 {} 0\" pbc=\"{} {} {}\" \
+         Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1 Time={} seed={} \
+         units=\"sigma=m=1, velocities in sqrt(T-/m), time in mean free times\" \
+         program=\"granseg {}\"",
+        -0.5 * ly,
+        flag(s.periodic[0]),
+        flag(s.periodic[1]),
+        flag(s.periodic[2]),
+        s.time,
+        params.seed,
+        env!("CARGO_PKG_VERSION"),
+    )?;
+    for p in &s.particles {
+        let species = if p.kind == 0 { "G" } else { "I" };
+        writeln!(
+            w,
+            "{species} {} {} {} {} {} {} {}",
+            p.r[0], p.r[1], p.r[2], p.v[0], p.v[1], p.v[2], p.radius
+        )?;
+    }
+    Ok(())
 }

@@ -149,6 +149,8 @@ pub struct OutputSettings {
     pub bulk_exclusion: f64,
     pub blocks: usize,
     pub sample_every: usize,
+    /// Write `snapshots.xyz` (MD only).
+    pub snapshots: bool,
 }
 
 /// Everything a run needs, validated.
@@ -249,6 +251,13 @@ impl Parameters {
         let dsmc = dsmc_settings(config, h, particles)?;
         let md = md_settings(config, dim, particles)?;
         let output = output_settings(config, h)?;
+        if output.snapshots && engine != Engine::Md {
+            return Err(bad(
+                "output.snapshots",
+                true,
+                "false with engine = \"dsmc\" (snapshots are of MD runs)",
+            ));
+        }
         Ok(Parameters {
             engine,
             case,
@@ -404,6 +413,7 @@ fn output_settings(config: &Config, h: f64) -> Result<OutputSettings, ParameterE
         bulk_exclusion,
         blocks,
         sample_every,
+        snapshots: o.snapshots.unwrap_or(false),
     })
 }
 

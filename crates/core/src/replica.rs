@@ -23,4 +23,30 @@ pub trait Replica: Send {
     fn time(&self) -> f64;
     /// Engine-specific counters for the summary.
     fn extra(&self) -> Vec<(&'static str, f64)>;
+    /// The particles now, for `snapshots.xyz` (engines of real particles only).
+    fn snapshot(&self) -> Option<Snapshot> {
+        None
+    }
+}
+
+/// One particle of a snapshot: kind (0 = gas, 1 = impurity), radius, position and velocity
+/// (σ and √(T−/m) units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SnapshotParticle {
+    pub kind: u8,
+    pub radius: f64,
+    pub r: [f64; 3],
+    pub v: [f64; 3],
+}
+
+/// The particles of one replica at one time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Snapshot {
+    /// Time in mean free times τ̄ since the start.
+    pub time: f64,
+    /// Box lengths (σ); the box spans [0, L_x) × [−L_y/2, L_y/2] × [0, L_z), L_z = 0 in d = 2.
+    pub lengths: [f64; 3],
+    /// Periodic along x, y, z.
+    pub periodic: [bool; 3],
+    pub particles: Vec<SnapshotParticle>,
 }

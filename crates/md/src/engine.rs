@@ -1065,6 +1065,28 @@ impl Md {
         (0..self.p.len()).map(|i| self.position_at(i, self.now)).collect()
     }
 
+    /// All particles now, for `snapshots.xyz`.
+    pub fn snapshot(&self) -> granseg_core::Snapshot {
+        let tau = self.setup.mean_free_path / granseg_core::params::mean_speed_cold();
+        let particles = self
+            .positions()
+            .into_iter()
+            .zip(&self.p)
+            .map(|(r, p)| granseg_core::SnapshotParticle {
+                kind: p.kind,
+                radius: self.kinds[p.kind as usize].radius,
+                r,
+                v: p.v,
+            })
+            .collect();
+        granseg_core::Snapshot {
+            time: self.now / tau,
+            lengths: self.length,
+            periodic: self.wrap,
+            particles,
+        }
+    }
+
     /// Kinetic energy and momentum of all particles.
     pub fn energy_momentum(&self) -> (f64, [f64; 3]) {
         let mut e = 0.0;
@@ -1244,5 +1266,8 @@ impl granseg_core::Replica for Md {
             ("cells_y", self.cells[1] as f64),
             ("cells_z", self.cells[2] as f64),
         ]
+    }
+    fn snapshot(&self) -> Option<granseg_core::Snapshot> {
+        Some(Md::snapshot(self))
     }
 }

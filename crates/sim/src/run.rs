@@ -1,5 +1,5 @@
 use granseg_core::analysis::{self, merge, Analysis, AnalysisError, Context, EnergyBalance};
-use granseg_core::{Block, Engine, FlowCase, Geometry, Parameters, Replica, WallSpeeds};
+use granseg_core::{Block, Engine, FlowCase, Geometry, Parameters, Replica, Snapshot, WallSpeeds};
 use granseg_dsmc::Dsmc;
 use granseg_md::{Md, MdError};
 use granseg_theory::{cooling, GasShear};
@@ -24,10 +24,11 @@ pub trait Observer: Sync {
 /// Why a run produced no result.
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
-    #[error("analysis: {0}")]
+    /// The samples cannot be analysed (a bulk region too thin, say).
+    #[error(transparent)]
     Analysis(#[from] AnalysisError),
     /// The MD system cannot be built from these parameters (a bad input).
-    #[error("{0}")]
+    #[error(transparent)]
     Setup(#[from] MdError),
     /// The observer asked to stop.
     #[error("the run was cancelled")]
@@ -39,6 +40,8 @@ pub enum RunError {
 pub struct Outcome {
     pub analysis: Analysis,
     pub summary: Value,
+    /// Frames of replica 0 for `snapshots.xyz` (if `output.snapshots`).
+    pub snapshots: Vec<Snapshot>,
 }
 
 /// One calibration round of the Case II wall speed.
@@ -78,6 +81,13 @@ impl Driver<'_> {
                 block
             })
             .collect()
+    }
+
+    /// Add a frame of replica 0 to `frames` if the input asks for snapshots.
+    fn snapshot(&self, frames: &mut Vec<Snapshot>) {
+        if self.params.output.snapshots {
+            frames.extend(self.engines[0].snapshot());
+        }
     }
 
     fn set_difference(&mut self, difference: f64) {
@@ -198,6 +208,7 @@ fn execute(params: &Parameters, engines: Vec<Box<dyn Replica>>, observer: &dyn O
     let done = AtomicBool::new(false);
     let mut by_replica: Vec<Vec<Block>> = vec![Vec::new(); params.replicas];
     let mut rounds = Vec::new();
+    let mut snapshots = Vec::new();
     std::thread::scope(|scope| {
         let (counter, done_flag) = (&counter, &done);
         scope.spawn(move || {
@@ -218,6 +229,7 @@ fn execute(params: &Parameters, engines: Vec<Box<dyn Replica>>, observer: &dyn O
             }
         }
         observer.message("warmup done, sampling");
+        driver.snapshot(&mut snapshots);
         for _ in 0..params.output.blocks {
             if observer.cancelled() {
                 break;
@@ -229,6 +241,7 @@ fn execute(params: &Parameters, engines: Vec<Box<dyn Replica>>, observer: &dyn O
             {
                 by_replica[r].push(block);
             }
+            driver.snapshot(&mut snapshots);
         }
         done.store(true, Ordering::Relaxed);
     });
@@ -241,7 +254,11 @@ fn execute(params: &Parameters, engines: Vec<Box<dyn Replica>>, observer: &dyn O
     let analysis = analysis::analyse(&merged, &by_replica, &ctx)?;
     let wall_seconds = start.elapsed().as_secs_f64();
     let summary = summary(params, &driver, &analysis, &merged, &blocks, &rounds, wall_seconds);
-    Ok(Outcome { analysis, summary })
+    Ok(Outcome {
+        analysis,
+        summary,
+        snapshots,
+    })
 }
 
 fn finite(x: f64) -> Value {

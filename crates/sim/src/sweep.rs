@@ -271,6 +271,9 @@ fn run_point(point: &Point, dir: &Path) -> Result<serde_json::Value, Box<dyn std
     std::fs::create_dir_all(&tmp)?;
     output::write_profiles(&tmp.join("profiles.csv"), &point.params, &outcome.analysis)?;
     output::write_summary(&tmp.join("summary.json"), &summary)?;
+    if !outcome.snapshots.is_empty() {
+        output::write_snapshots(&tmp.join("snapshots.xyz"), &point.params, &outcome.snapshots)?;
+    }
     std::fs::rename(&tmp, dir.join("points").join(&point.id))?;
     Ok(summary)
 }
