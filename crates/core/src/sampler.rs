@@ -142,6 +142,20 @@ impl Block {
         }
     }
 
+    /// A collision between gas particles at heights ya < yb (MD) carries momentum `dp_up` and
+    /// energy `de_up` upward through every plane between them (the collisional transfer
+    /// part of P_{iy} and q_y, weight w).
+    #[inline]
+    pub fn transfer_between(&mut self, ya: f64, yb: f64, dp_up: [f64; 3], de_up: f64, w: f64) {
+        let g = self.geometry;
+        for k in g.bin(ya) + 1..=g.bin(yb) {
+            let p = &mut self.planes[k];
+            p[1] += w * dp_up[0];
+            p[2] += w * dp_up[1];
+            p[3] += w * de_up;
+        }
+    }
+
     /// Add another block's sums (another replica or another stretch of time).
     pub fn merge(&mut self, other: &Block) {
         assert_eq!(self.geometry, other.geometry, "blocks of different geometry");

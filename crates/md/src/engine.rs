@@ -876,6 +876,7 @@ impl Md {
         let (mi, mj) = (self.kinds[ki as usize].mass, self.kinds[kj as usize].mass);
         let reduced = mi * mj / (mi + mj);
         let impulse = -(1.0 + alpha) * reduced * vn;
+        let before = [dot(self.p[i].v, self.p[i].v), dot(self.p[j].v, self.p[j].v)];
         for (k, nk) in n.iter().enumerate() {
             self.p[i].v[k] += impulse / mi * nk;
             self.p[j].v[k] -= impulse / mj * nk;
@@ -895,6 +896,27 @@ impl Md {
                 let bin = b.geometry.bin(self.p[i].r[1] / lam);
                 b.cooling[bin] += lost * self.weight();
                 b.collisions += 1;
+                // Collisional transfer through the planes between the two centres: the
+                // momentum the upper particle received and half the difference of the energy
+                // changes (the energy lost is counted in the cooling above).
+                let gain = [
+                    0.5 * (dot(self.p[i].v, self.p[i].v) - before[0]),
+                    0.5 * (dot(self.p[j].v, self.p[j].v) - before[1]),
+                ];
+                let (lower, upper, sign) = if self.p[i].r[1] < self.p[j].r[1] {
+                    (i, j, -1.0)
+                } else {
+                    (j, i, 1.0)
+                };
+                let dp_up = n.map(|nk| sign * impulse * nk);
+                let (lo, up) = if upper == i { (1, 0) } else { (0, 1) };
+                b.transfer_between(
+                    self.p[lower].r[1] / lam,
+                    self.p[upper].r[1] / lam,
+                    dp_up,
+                    0.5 * (gain[up] - gain[lo]),
+                    self.weight(),
+                );
             }
         } else {
             self.impurity_collisions += 1;

@@ -177,11 +177,15 @@ fn paper_point_case_ii() {
 #[test]
 fn md_elastic_fourier_flow() {
     // Event-driven MD between thermal walls at the paper's conditions (φ = 0.0071, h = 15,
-    // T+/T− = 5): T^{3/2} linear in the bulk and the exact kinetic heat flux uniform (the
-    // collisional transfer of heat, ~2% of the total at this density, is not counted; it is
-    // nearly uniform too). 30 bins keep the statistical scatter of T per bin (~0.3%) well below
-    // the 1% allowed for the rms deviation from a line; the bulk starts 3 local mean free paths
-    // from the walls (at 2, the cold Knudsen layer bends the first bulk bin by ~4%).
+    // T+/T− = 5): T^{3/2} linear in the bulk, and the total fluxes (free flights through the
+    // planes plus the collisional transfer between centres on either side of a plane) uniform:
+    // q_y and P_yy. 30 bins keep the statistical scatter of T per bin (~0.3%) well below the 1%
+    // allowed for the rms deviation from a line; the bulk starts 3 local mean free paths from
+    // the walls (at 2, the cold Knudsen layer bends the first bulk bin by ~4%). Without the
+    // collisional transfer (~2% of the fluxes here, growing with the density n ∝ 1/T) the
+    // spreads were 0.4-0.6% (q_y) and 0.6% (P_yy); with it, 0.34% and 0.05% here (0.15% and
+    // below 0.1% with twice the samples), so 1% and 0.5% leave room for the scatter. Impurities
+    // are 1%: their collisions with the gas exchange heat that the gas's fluxes do not count.
     let p = params(&input(
         "none",
         1.0,
@@ -189,8 +193,8 @@ fn md_elastic_fourier_flow() {
         1.0,
         15.0,
         5.0,
-        "particles = 4000\nwarmup = 60\nsample = 120",
-        "[md]\nimpurities = 400\n[output]\nbins = 30\nbulk_exclusion = 3.0",
+        "particles = 4000\nwarmup = 60\nsample = 300",
+        "[md]\nimpurities = 40\n[output]\nbins = 30\nbulk_exclusion = 3.0",
     ));
     let mut p = p;
     p.engine = granseg_core::Engine::Md;
@@ -202,9 +206,14 @@ fn md_elastic_fourier_flow() {
         num(&o, "t32_residual")
     );
     assert!(
-        num(&o, "heat_flux_spread") < 0.03,
+        num(&o, "heat_flux_spread") < 0.01,
         "q_y not uniform: {}",
         num(&o, "heat_flux_spread")
+    );
+    assert!(
+        num(&o, "pyy_spread") < 0.005,
+        "P_yy not constant: {}",
+        num(&o, "pyy_spread")
     );
     assert!(num(&o, "heat_flux") < 0.0, "heat flows from the hot top wall down");
 }
