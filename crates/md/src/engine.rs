@@ -889,12 +889,17 @@ impl Md {
         self.plan[j].last = self.now;
         if ki == 0 && kj == 0 {
             self.collisions += 1;
-            let slab = self.slab_of(self.p[i].r[1]);
-            self.pending_loss[slab] += lost;
+            // The energy lost is shared by the slabs (and bins) of the two particles.
+            for k in [i, j] {
+                let slab = self.slab_of(self.p[k].r[1]);
+                self.pending_loss[slab] += 0.5 * lost;
+            }
             if let Some(b) = block.as_deref_mut() {
                 let lam = self.setup.mean_free_path;
-                let bin = b.geometry.bin(self.p[i].r[1] / lam);
-                b.cooling[bin] += lost * self.weight();
+                for k in [i, j] {
+                    let bin = b.geometry.bin(self.p[k].r[1] / lam);
+                    b.cooling[bin] += 0.5 * lost * self.weight();
+                }
                 b.collisions += 1;
                 // Collisional transfer through the planes between the two centres: the
                 // momentum the upper particle received and half the difference of the energy

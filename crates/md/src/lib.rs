@@ -3,7 +3,7 @@
 //! between thermal walls at y = ±h/2 moving along x (VGK14 sec. IV), or fully periodic (for
 //! validation and benchmarks).
 //!
-//! - [`heap`]: the event calendar, an indexed binary heap with one entry per particle.
+//! - [`heap`]: the event calendar, an indexed 4-ary heap with one entry per particle.
 //! - [`engine`]: the dynamics: free flight, pair collisions (VGK14 eqs. 2.3, 2.17), wall
 //!   collisions, cell crossings, the TC model against inelastic collapse, Case I kicks,
 //!   sampling into the same `Block`s as the DSMC engine.

@@ -220,6 +220,48 @@ fn md_elastic_fourier_flow() {
 
 #[test]
 #[ignore = "validation: ~2 min in release"]
+fn md_agrees_with_dsmc_in_case_ii() {
+    // The same point sheared by the walls (speeds calibrated by the bulk energy balance in
+    // both engines). The impurities are 2% of the particles, close to the tracer limit that
+    // DSMC (Boltzmann-Lorentz) simulates exactly: with 10% impurities of mass 2 the MD gas
+    // itself changed (a* 4% and χ 1.8% above DSMC; the heavy impurities alter its viscosity
+    // and cooling), with 2% a* agreed to 0.3% and χ within its error. Tolerances on top of 3
+    // combined standard errors: a* 2% and χ 1% (MD is not at zero density: g(σ) − 1 ≈ 0.018 at
+    // φ = 0.0071), Λ 0.05 (the seed-to-seed spread of Case II Λ, see paper_point_case_ii).
+    // The warmup is twice Case I's: the shear flow builds up from rest across the slab (with
+    // 150 collisions per particle the MD bulk was still heating up when the calibration ended).
+    let run_text = "particles = 10000\nwarmup = 300\nsample = 400";
+    let md = {
+        let mut p = params(&input(
+            "II",
+            0.9,
+            0.9,
+            2.0,
+            15.0,
+            5.0,
+            run_text,
+            "[md]\nimpurities = 200",
+        ));
+        p.engine = granseg_core::Engine::Md;
+        run(&p)
+    };
+    let dsmc = run(&params(&input("II", 0.9, 0.9, 2.0, 15.0, 5.0, run_text, "")));
+    let (a_md, a_dsmc) = (num(&md, "a_star"), num(&dsmc, "a_star"));
+    assert!((a_md / a_dsmc - 1.0).abs() < 0.02, "a*: MD {a_md} vs DSMC {a_dsmc}");
+    for (key, allowance) in [("chi", 0.01 * num(&dsmc, "chi")), ("lambda", 0.05)] {
+        let (a, b) = (num(&md, key), num(&dsmc, key));
+        let err = (num(&md, &format!("{key}_err")).powi(2) + num(&dsmc, &format!("{key}_err")).powi(2)).sqrt();
+        assert!(
+            (a - b).abs() < 3.0 * err + allowance,
+            "{key}: MD {a} vs DSMC {b} (combined error {err})"
+        );
+    }
+    let imbalance = md.summary["energy_balance"]["relative_imbalance"].as_f64().unwrap();
+    assert!(imbalance.abs() < 0.02, "MD bulk energy balance off by {imbalance}");
+}
+
+#[test]
+#[ignore = "validation: ~2 min in release"]
 fn md_agrees_with_dsmc_in_case_i() {
     // φ = 0.0071, α = α0 = 0.9, μ = 2: MD (no molecular chaos assumed) against DSMC of the
     // Boltzmann equations; χ and Λ within 3 combined standard errors.
