@@ -122,11 +122,20 @@ def _merge(base: Dict[str, Any], extra: Mapping[str, Any]) -> Dict[str, Any]:
 class Result:
     """A finished simulation: `summary` (the summary.json content), `profiles` (NumPy arrays
     per bin: y, n, u_x, T, P_xx, P_yy, P_zz, P_xy, q_y, cooling_rate, forcing_rate, zeta_star,
-    n0, u0_x, T0, chi, in_bulk), and the main numbers as attributes."""
+    n0, u0_x, T0, chi, in_bulk), `snapshots` (MD runs with ``output.snapshots = True``: one
+    dict per frame of replica 0 with time in mean free times, lengths and periodic axes of the
+    box, and per particle kind (0 gas, 1 impurity), radius, positions and velocities as (N, 3)
+    arrays in sigma and sqrt(T-/m), y from -h/2 to h/2), and the main numbers as attributes."""
 
-    def __init__(self, summary: Dict[str, Any], profiles: Dict[str, np.ndarray]):
+    def __init__(
+        self,
+        summary: Dict[str, Any],
+        profiles: Dict[str, np.ndarray],
+        snapshots: Optional[List[Dict[str, Any]]] = None,
+    ):
         self.summary = summary
         self.profiles = profiles
+        self.snapshots = snapshots or []
 
     chi = property(lambda self: self.summary["chi"], doc="Temperature ratio T0/T in the bulk.")
     chi_err = property(lambda self: self.summary["chi_err"], doc="Statistical error of chi.")
@@ -175,13 +184,13 @@ class Simulation:
             def cb(done: int, total: int) -> Optional[bool]:  # noqa: E306
                 print(f"\r{100 * done / max(total, 1):5.1f}% of {total} collisions", end="", file=sys.stderr)
                 return callback(done, total) if callback else None
-        summary, prof = _granseg.run(json.dumps(self.settings), cb)
+        summary, prof, snapshots = _granseg.run(json.dumps(self.settings), cb)
         if progress:
             print(file=sys.stderr)
-        return Result(json.loads(summary), dict(prof))
+        return Result(json.loads(summary), dict(prof), list(snapshots))
 
 
 def sweep(settings: List[Mapping[str, Any]]) -> List[Result]:
     """Run many simulations (each a settings dict as for `Simulation`) on all cores."""
     texts = [json.dumps(Simulation(s).settings) for s in settings]
-    return [Result(json.loads(s), dict(p)) for s, p in _granseg.sweep(texts)]
+    return [Result(json.loads(s), dict(p), list(f)) for s, p, f in _granseg.sweep(texts)]

@@ -16,6 +16,7 @@ def usf(alpha: float, alpha0: float, mu: float, omega: float, dim: int = ...) ->
 class Result:
     summary: Dict[str, Any]
     profiles: Dict[str, npt.NDArray[Any]]
+    snapshots: List[Dict[str, Any]]
     chi: float
     chi_err: float
     lambda_: float
@@ -23,7 +24,12 @@ class Result:
     theory: Optional[Dict[str, Any]]
     heat_flux_spread: float
     pyy_spread: float
-    def __init__(self, summary: Dict[str, Any], profiles: Dict[str, npt.NDArray[Any]]) -> None: ...
+    def __init__(
+        self,
+        summary: Dict[str, Any],
+        profiles: Dict[str, npt.NDArray[Any]],
+        snapshots: Optional[List[Dict[str, Any]]] = ...,
+    ) -> None: ...
     def dataframe(self) -> Any: ...
 
 class Simulation:

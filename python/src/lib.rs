@@ -304,10 +304,13 @@ impl Observer for PyObserver {
     }
 }
 
-/// Run one simulation; returns (summary JSON, profiles dict of arrays).
+/// What a run gives Python: summary JSON, profiles dict of arrays, snapshot dicts.
+type RunResult<'py> = (String, Bound<'py, PyDict>, Vec<Bound<'py, PyDict>>);
+
+/// Run one simulation; returns (summary JSON, profiles dict of arrays, snapshots).
 #[pyfunction]
 #[pyo3(signature = (settings, callback=None))]
-fn run<'py>(py: Python<'py>, settings: &str, callback: Option<Py<PyAny>>) -> PyResult<(String, Bound<'py, PyDict>)> {
+fn run<'py>(py: Python<'py>, settings: &str, callback: Option<Py<PyAny>>) -> PyResult<RunResult<'py>> {
     let params = parameters(settings)?;
     let observer = PyObserver {
         callback,
@@ -323,7 +326,48 @@ fn run<'py>(py: Python<'py>, settings: &str, callback: Option<Py<PyAny>>) -> PyR
         Err(RunError::Setup(e)) => return Err(value_error(e)),
         Err(e) => return Err(PyRuntimeError::new_err(e.to_string())),
     };
-    Ok((outcome.summary.to_string(), profile_dict(py, &outcome.analysis)?))
+    result(py, &outcome)
+}
+
+fn result<'py>(py: Python<'py>, o: &granseg_sim::Outcome) -> PyResult<RunResult<'py>> {
+    let snapshots = o
+        .snapshots
+        .iter()
+        .map(|s| snapshot_dict(py, s))
+        .collect::<PyResult<_>>()?;
+    Ok((o.summary.to_string(), profile_dict(py, &o.analysis)?, snapshots))
+}
+
+/// One snapshot: time (mean free times), box lengths and periodic axes, and per particle
+/// kind (0 gas, 1 impurity), radius, positions and velocities as (N, 3) arrays.
+fn snapshot_dict<'py>(py: Python<'py>, s: &granseg_core::Snapshot) -> PyResult<Bound<'py, PyDict>> {
+    use numpy::IntoPyArray;
+    let n = s.particles.len();
+    let rows = |f: &dyn Fn(&granseg_core::SnapshotParticle) -> [f64; 3]| {
+        let flat: Vec<f64> = s.particles.iter().flat_map(f).collect();
+        numpy::ndarray::Array2::from_shape_vec((n, 3), flat).map(|a| a.into_pyarray(py))
+    };
+    let dict = PyDict::new(py);
+    dict.set_item("time", s.time)?;
+    dict.set_item("lengths", PyArray1::from_vec(py, s.lengths.to_vec()))?;
+    dict.set_item("periodic", s.periodic.to_vec())?;
+    dict.set_item(
+        "kind",
+        PyArray1::from_vec(py, s.particles.iter().map(|p| p.kind).collect()),
+    )?;
+    dict.set_item(
+        "radius",
+        PyArray1::from_vec(py, s.particles.iter().map(|p| p.radius).collect()),
+    )?;
+    dict.set_item(
+        "positions",
+        rows(&|p| p.r).map_err(|e| PyRuntimeError::new_err(e.to_string()))?,
+    )?;
+    dict.set_item(
+        "velocities",
+        rows(&|p| p.v).map_err(|e| PyRuntimeError::new_err(e.to_string()))?,
+    )?;
+    Ok(dict)
 }
 
 fn profile_dict<'py>(py: Python<'py>, a: &granseg_core::analysis::Analysis) -> PyResult<Bound<'py, PyDict>> {
@@ -352,9 +396,9 @@ fn profile_dict<'py>(py: Python<'py>, a: &granseg_core::analysis::Analysis) -> P
     Ok(dict)
 }
 
-/// Run many simulations on all cores; returns a list of (summary JSON, profiles dict).
+/// Run many simulations on all cores; returns a list of (summary JSON, profiles, snapshots).
 #[pyfunction]
-fn sweep<'py>(py: Python<'py>, settings: Vec<String>) -> PyResult<Vec<(String, Bound<'py, PyDict>)>> {
+fn sweep<'py>(py: Python<'py>, settings: Vec<String>) -> PyResult<Vec<RunResult<'py>>> {
     use rayon::prelude::*;
     let params: Vec<Parameters> = settings.iter().map(|s| parameters(s)).collect::<PyResult<_>>()?;
     struct Silent;
@@ -372,7 +416,7 @@ fn sweep<'py>(py: Python<'py>, settings: Vec<String>) -> PyResult<Vec<(String, B
         .into_iter()
         .map(|o| {
             let o = o.map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-            Ok((o.summary.to_string(), profile_dict(py, &o.analysis)?))
+            result(py, &o)
         })
         .collect()
 }

@@ -119,3 +119,28 @@ def test_sweep_on_all_cores():
     assert len(results) == 2
     assert results[0].summary["case"] == "I" and results[1].summary["case"] == "II"
     assert results[0].chi == granseg.Simulation(TINY).run().chi
+
+
+def test_md_snapshots_as_arrays(tmp_path):
+    settings = dict(TINY, engine="md", run={"particles": 500, "warmup": 5, "sample": 10, "replicas": 2})
+    settings["output"] = {"blocks": 2, "snapshots": True}
+    settings["md"] = {"impurities": 50}
+    result = granseg.Simulation(settings).run()
+    # A frame at the start of sampling and after each of the 2 blocks; 500 gas + 50 impurities.
+    assert len(result.snapshots) == 3
+    times = [s["time"] for s in result.snapshots]
+    assert times == sorted(times) and times[0] < times[-1]
+    frame = result.snapshots[-1]
+    assert frame["positions"].shape == frame["velocities"].shape == (550, 3)
+    assert list(frame["kind"]).count(1) == 50 and frame["periodic"] == [True, False, True]
+    half = 0.5 * frame["lengths"][1]
+    assert (abs(frame["positions"][:, 1]) <= half - frame["radius"] + 1e-9).all()
+    # The same frames as the CLI's snapshots.xyz.
+    toml = tmp_path / "in.toml"
+    toml.write_text("""engine = "md"\ncase = "I"\nseed = 5\n[gas]\nalpha = 0.9\n[impurity]\nalpha0 = 0.9\nmu = 2.0
+omega = 1.0\n[geometry]\nh = 10.0\nt_ratio = 3.0\n[run]\nparticles = 500\nwarmup = 5\nsample = 10\nreplicas = 2
+[md]\nimpurities = 50\n[output]\nblocks = 2\nsnapshots = true\n""")
+    cli("run", str(toml), "--out", str(tmp_path / "out"), "--quiet")
+    lines = (tmp_path / "out" / "snapshots.xyz").read_text().splitlines()
+    last = [list(map(float, line.split()[1:4])) for line in lines[-550:]]
+    assert abs(frame["positions"] - last).max() < 1e-9

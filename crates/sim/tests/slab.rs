@@ -4,6 +4,7 @@
 
 mod common;
 use common::{input, num, params, run, theory};
+use granseg_sim::Outcome;
 
 /// Chapman–Enskog thermal conductivity of hard spheres, κ = 1.025 (75/64) σ^{-2} √(T/(πm))
 /// (the factor 1.025 is the higher Sonine correction), in units of n̄λ̄√(T−/m) with
@@ -230,32 +231,15 @@ fn md_agrees_with_dsmc_in_case_ii() {
     // φ = 0.0071), Λ 0.05 (the seed-to-seed spread of Case II Λ, see paper_point_case_ii).
     // The warmup is twice Case I's: the shear flow builds up from rest across the slab (with
     // 150 collisions per particle the MD bulk was still heating up when the calibration ended).
-    let run_text = "particles = 10000\nwarmup = 300\nsample = 400";
-    let md = {
-        let mut p = params(&input(
-            "II",
-            0.9,
-            0.9,
-            2.0,
-            15.0,
-            5.0,
-            run_text,
-            "[md]\nimpurities = 200",
-        ));
-        p.engine = granseg_core::Engine::Md;
-        run(&p)
-    };
-    let dsmc = run(&params(&input("II", 0.9, 0.9, 2.0, 15.0, 5.0, run_text, "")));
+    let (md, dsmc) = md_and_dsmc(
+        "II",
+        "particles = 10000\nwarmup = 300\nsample = 400",
+        "[md]\nimpurities = 200",
+    );
     let (a_md, a_dsmc) = (num(&md, "a_star"), num(&dsmc, "a_star"));
     assert!((a_md / a_dsmc - 1.0).abs() < 0.02, "a*: MD {a_md} vs DSMC {a_dsmc}");
-    for (key, allowance) in [("chi", 0.01 * num(&dsmc, "chi")), ("lambda", 0.05)] {
-        let (a, b) = (num(&md, key), num(&dsmc, key));
-        let err = (num(&md, &format!("{key}_err")).powi(2) + num(&dsmc, &format!("{key}_err")).powi(2)).sqrt();
-        assert!(
-            (a - b).abs() < 3.0 * err + allowance,
-            "{key}: MD {a} vs DSMC {b} (combined error {err})"
-        );
-    }
+    assert_agree(&md, &dsmc, "chi", 0.01 * num(&dsmc, "chi"));
+    assert_agree(&md, &dsmc, "lambda", 0.05);
     let imbalance = md.summary["energy_balance"]["relative_imbalance"].as_f64().unwrap();
     assert!(imbalance.abs() < 0.02, "MD bulk energy balance off by {imbalance}");
 }
@@ -265,28 +249,30 @@ fn md_agrees_with_dsmc_in_case_ii() {
 fn md_agrees_with_dsmc_in_case_i() {
     // φ = 0.0071, α = α0 = 0.9, μ = 2: MD (no molecular chaos assumed) against DSMC of the
     // Boltzmann equations; χ and Λ within 3 combined standard errors.
-    let run_text = "particles = 10000\nwarmup = 100\nsample = 400";
-    let md = {
-        let mut p = params(&input(
-            "I",
-            0.9,
-            0.9,
-            2.0,
-            15.0,
-            5.0,
-            run_text,
-            "[md]\nimpurities = 1000",
-        ));
-        p.engine = granseg_core::Engine::Md;
-        run(&p)
-    };
-    let dsmc = run(&params(&input("I", 0.9, 0.9, 2.0, 15.0, 5.0, run_text, "")));
-    for key in ["chi", "lambda"] {
-        let (a, b) = (num(&md, key), num(&dsmc, key));
-        let err = (num(&md, &format!("{key}_err")).powi(2) + num(&dsmc, &format!("{key}_err")).powi(2)).sqrt();
-        assert!(
-            (a - b).abs() < 3.0 * err,
-            "{key}: MD {a} vs DSMC {b} (combined error {err})"
-        );
-    }
+    let (md, dsmc) = md_and_dsmc(
+        "I",
+        "particles = 10000\nwarmup = 100\nsample = 400",
+        "[md]\nimpurities = 1000",
+    );
+    assert_agree(&md, &dsmc, "chi", 0.0);
+    assert_agree(&md, &dsmc, "lambda", 0.0);
+}
+
+/// MD and DSMC runs of the paper's point α = α0 = 0.9, μ = 2, h = 15, T+/T− = 5 in `case`.
+fn md_and_dsmc(case: &str, run_text: &str, md_table: &str) -> (Outcome, Outcome) {
+    let mut p = params(&input(case, 0.9, 0.9, 2.0, 15.0, 5.0, run_text, md_table));
+    p.engine = granseg_core::Engine::Md;
+    let md = run(&p);
+    let dsmc = run(&params(&input(case, 0.9, 0.9, 2.0, 15.0, 5.0, run_text, "")));
+    (md, dsmc)
+}
+
+/// `key` of the MD and DSMC runs within 3 combined standard errors plus `allowance`.
+fn assert_agree(md: &Outcome, dsmc: &Outcome, key: &str, allowance: f64) {
+    let (a, b) = (num(md, key), num(dsmc, key));
+    let err = (num(md, &format!("{key}_err")).powi(2) + num(dsmc, &format!("{key}_err")).powi(2)).sqrt();
+    assert!(
+        (a - b).abs() < 3.0 * err + allowance,
+        "{key}: MD {a} vs DSMC {b} (combined error {err}, allowance {allowance})"
+    );
 }
