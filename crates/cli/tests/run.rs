@@ -94,20 +94,20 @@ fn md_snapshots_are_extended_xyz_frames() {
     let text = TINY
         .replace("engine = \"dsmc\"", "engine = \"md\"")
         .replace("particles = 2000", "particles = 500")
-        + "[output]\nblocks = 3\nsnapshots = true\n";
+        + "[md]\nimpurities = 50\n[output]\nblocks = 3\nsnapshots = true\n";
     std::fs::write(&input, text).unwrap();
     let out = dir.join("out");
     let o = granseg(&["run", input.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let xyz = std::fs::read_to_string(out.join("snapshots.xyz")).unwrap();
     let lines: Vec<&str> = xyz.lines().collect();
-    // 500 gas particles + 2% impurities = 510 per frame; a frame at the start of sampling and
-    // after each of the 3 blocks.
-    let per_frame = 2 + 510;
+    // 500 gas particles + 50 impurities per frame (enough for every bin to see an impurity);
+    // a frame at the start of sampling and after each of the 3 blocks.
+    let per_frame = 2 + 550;
     assert_eq!(lines.len(), 4 * per_frame);
     let mut times = Vec::new();
     for frame in lines.chunks(per_frame) {
-        assert_eq!(frame[0], "510");
+        assert_eq!(frame[0], "550");
         let comment = frame[1];
         for key in [
             "Lattice=\"",
@@ -153,7 +153,7 @@ fn md_snapshots_are_extended_xyz_frames() {
                 other => panic!("species {other}"),
             }
         }
-        assert_eq!((gas, impurities), (500, 10));
+        assert_eq!((gas, impurities), (500, 50));
     }
     assert!(times.windows(2).all(|w| w[1] > w[0]), "{times:?}");
     std::fs::remove_dir_all(&dir).unwrap();
