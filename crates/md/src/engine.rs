@@ -20,7 +20,7 @@
 //! Units inside the engine: σ = m = 1, T− = 1; the sampler gets positions and times in mean
 //! free paths λ̄ (as the DSMC engine gives them).
 
-use crate::heap::EventHeap;
+use crate::calendar::EventCalendar;
 use granseg_core::Block;
 use granseg_theory::Dim;
 use rand::SeedableRng;
@@ -120,18 +120,28 @@ impl fmt::Display for MdError {
 
 impl std::error::Error for MdError {}
 
-/// Up to three cell coordinates along one axis.
+/// Up to three cells along one axis: their coordinates, and for each the shift of r_i − r_j
+/// for a partner in it (∓L where the cell is the periodic image across the box edge, else 0):
+/// the minimum image, found once per cell instead of once per candidate.
 #[derive(Debug, Clone, Copy)]
 struct Span {
     at: [usize; 3],
+    shift: [f64; 3],
     len: usize,
 }
 
 impl Span {
     #[inline]
-    fn cells(&self) -> &[usize] {
-        &self.at[..self.len]
+    fn cells(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
+        self.at[..self.len].iter().copied().zip(self.shift)
     }
+}
+
+/// A particle of a scanned cell and the shift of its cell (see `Span`).
+#[derive(Debug, Clone, Copy)]
+struct Candidate {
+    shift: [f64; 3],
+    j: u32,
 }
 
 /// What a particle's scheduled event is (a collision: the one in its `Plan`).
@@ -155,20 +165,26 @@ struct Plan {
     event: Event,
     /// Time of the particle's last collision (TC model).
     last: f64,
-    /// The particle's cell.
-    cell: u32,
+    /// The coordinates of the particle's cell (kept, not divided out of its index).
+    at: [u16; 3],
 }
 
+const _: () = assert!(std::mem::size_of::<Plan>() == 32);
+
 impl Plan {
-    fn new(cell: usize) -> Self {
+    fn new(at: [usize; 3]) -> Self {
         Plan {
             coll_time: f64::INFINITY,
             partner: NONE,
             partner_count: 0,
             event: Event::None,
             last: f64::NEG_INFINITY,
-            cell: cell as u32,
+            at: at.map(|x| x as u16),
         }
+    }
+
+    fn at(&self) -> [usize; 3] {
+        self.at.map(usize::from)
     }
 }
 
@@ -179,16 +195,14 @@ struct Kind {
     radius: f64,
 }
 
-/// One particle, in one cache line: position (at its own time `t`), velocity,
-/// velocity-change counter (wrapping: a stored prediction is checked
-/// long before 2^16 changes of its partner) and kind (0 = gas, 1 = impurity).
+/// One particle, in one cache line: position (at its own time `t`), velocity and kind
+/// (0 = gas, 1 = impurity).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[repr(align(64))]
 struct Particle {
     r: [f64; 3],
     t: f64,
     v: [f64; 3],
-    count: u16,
     kind: u8,
 }
 
@@ -203,11 +217,15 @@ pub struct Md {
     width: [f64; 3],
     p: Vec<Particle>,
     plan: Vec<Plan>,
+    /// Velocity-change counter of each particle (wrapping: a stored prediction is checked long
+    /// before 2^16 changes of its partner), apart from the particles so that checking a
+    /// prediction reads a small array that stays in cache.
+    count: Vec<u16>,
     /// Cell lists: the first particle of each cell, and the next particle of each particle's
     /// cell (a small array, mostly in cache, unlike the particles).
     head: Vec<u32>,
     next: Vec<u32>,
-    heap: EventHeap,
+    calendar: EventCalendar,
     /// Whether the box is periodic along each axis.
     wrap: [bool; 3],
     /// The period along each axis (∞ along a bounded or unused one), and its half.
@@ -217,7 +235,7 @@ pub struct Md {
     contact: [[f64; 2]; 2],
     /// Candidates of the current scan (reused buffer).
     #[serde(skip)]
-    scratch: Vec<u32>,
+    scratch: Vec<Candidate>,
     now: f64,
     rng: Rng,
     collisions: u64,
@@ -258,11 +276,7 @@ fn contact_delay(dr: [f64; 3], dv: [f64; 3], contact: f64) -> f64 {
     let disc = b * b - dot(dv, dv) * gap;
     let t = gap / (disc.max(0.0).sqrt() - b);
     let hits = (b < 0.0) & (disc >= 0.0);
-    if hits {
-        t.max(0.0)
-    } else {
-        f64::INFINITY
-    }
+    std::hint::select_unpredictable(hits, t.max(0.0), f64::INFINITY)
 }
 
 #[inline]
@@ -317,7 +331,8 @@ impl Md {
         let mut width = [1.0; 3];
         let periodic_y = setup.boundary == Boundary::Periodic;
         for k in 0..d {
-            cells[k] = ((length[k] / target).floor() as usize).max(1);
+            // At most 2^16 − 1 cells per axis (cell coordinates are u16): wider cells beyond.
+            cells[k] = ((length[k] / target).floor() as usize).clamp(1, u16::MAX as usize);
             let periodic = k != 1 || periodic_y;
             if periodic && cells[k] < 3 {
                 return Err(MdError::BoxTooSmall {
@@ -341,9 +356,10 @@ impl Md {
             width,
             p: Vec::with_capacity(n),
             plan: Vec::with_capacity(n),
+            count: vec![0; n],
             head: vec![NONE; total_cells],
             next: vec![NONE; n],
-            heap: EventHeap::new(n),
+            calendar: EventCalendar::new(n),
             wrap: [true, periodic_y, d == 3],
             image: [0.0; 3],
             half_image: [0.0; 3],
@@ -445,16 +461,15 @@ impl Md {
                     r,
                     t: 0.0,
                     v: [0.0; 3],
-                    count: 0,
                     kind,
                 });
-                let c = self.cell_of(r);
-                if self.overlaps(i, c) {
+                let at = self.cell_coords(r);
+                if self.overlaps(i, at) {
                     self.p.pop();
                     continue;
                 }
-                self.plan.push(Plan::new(c));
-                self.insert(i, c);
+                self.plan.push(Plan::new(at));
+                self.insert(i);
                 placed = true;
                 break;
             }
@@ -473,9 +488,9 @@ impl Md {
         Ok(())
     }
 
-    fn overlaps(&self, i: usize, c: usize) -> bool {
+    fn overlaps(&self, i: usize, at: [usize; 3]) -> bool {
         let mut hit = false;
-        self.for_neighbours(c, |j| {
+        self.for_neighbours(at, |j| {
             if j != i {
                 if let Some((s, _)) = self.pair_contact(self.p[i].kind, self.p[j].kind) {
                     let dr = self.separation(self.p[i].r, self.p[j].r);
@@ -501,26 +516,16 @@ impl Md {
         (c[2] * self.cells[1] + c[1]) * self.cells[0] + c[0]
     }
 
-    fn cell_of(&self, r: [f64; 3]) -> usize {
-        self.cell_index(self.cell_coords(r))
-    }
-
-    fn coords_of(&self, c: usize) -> [usize; 3] {
-        let x = c % self.cells[0];
-        let y = (c / self.cells[0]) % self.cells[1];
-        let z = c / (self.cells[0] * self.cells[1]);
-        [x, y, z]
-    }
-
-    fn insert(&mut self, i: usize, c: usize) {
+    /// Put i at the head of the list of its cell (`plan[i].at`).
+    fn insert(&mut self, i: usize) {
+        let c = self.cell_index(self.plan[i].at());
         self.next[i] = self.head[c];
         self.head[c] = i as u32;
-        self.plan[i].cell = c as u32;
     }
 
     /// Unlink i from its cell's list (a walk along a list of about `cell_occupancy` particles).
     fn remove(&mut self, i: usize) {
-        let c = self.plan[i].cell as usize;
+        let c = self.cell_index(self.plan[i].at());
         let after = self.next[i];
         if self.head[c] == i as u32 {
             self.head[c] = after;
@@ -533,56 +538,72 @@ impl Md {
         self.next[j] = after;
     }
 
-    /// The cell coordinates along `axis` at offsets −1, 0, +1 from `c`, wrapped around a
-    /// periodic axis, cut at a wall, and only `c` itself along an unused axis.
+    /// The cells along `axis` at offsets −1, 0, +1 from coordinate `c`, wrapped around a
+    /// periodic axis (with the shift of the image), cut at a wall, and only `c` itself along
+    /// an unused axis.
     #[inline]
     fn around(&self, axis: usize, c: usize) -> Span {
         let n = self.cells[axis];
-        let mut span = Span { at: [c; 3], len: 1 };
+        let mut span = Span {
+            at: [c; 3],
+            shift: [0.0; 3],
+            len: 1,
+        };
         if n == 1 {
             return span;
         }
-        let mut push = |x: usize| {
+        let mut push = |x: usize, shift: f64| {
             span.at[span.len] = x;
+            span.shift[span.len] = shift;
             span.len += 1;
         };
         if c > 0 {
-            push(c - 1);
+            push(c - 1, 0.0);
         } else if self.wrap[axis] {
-            push(n - 1);
+            push(n - 1, self.length[axis]);
         }
         if c + 1 < n {
-            push(c + 1);
+            push(c + 1, 0.0);
         } else if self.wrap[axis] {
-            push(0);
+            push(0, -self.length[axis]);
         }
         span
     }
 
-    /// The 3^d block of cells around cell c.
+    /// The 3^d block of cells around the cell at `at`.
     #[inline]
-    fn block(&self, c: usize) -> [Span; 3] {
-        let cc = self.coords_of(c);
-        [self.around(0, cc[0]), self.around(1, cc[1]), self.around(2, cc[2])]
+    fn block(&self, at: [usize; 3]) -> [Span; 3] {
+        [self.around(0, at[0]), self.around(1, at[1]), self.around(2, at[2])]
     }
 
-    /// The layer of the block around c on the `up` side along `axis`: the cells that became
-    /// neighbours by a crossing into c (none beyond a wall).
+    /// The layer of the block around the cell at `at` on the `up` side along `axis`: the
+    /// cells that became neighbours by a crossing into it (none beyond a wall).
     #[inline]
-    fn layer(&self, c: usize, axis: usize, up: bool) -> [Span; 3] {
-        let cc = self.coords_of(c);
-        let mut block = [self.around(0, cc[0]), self.around(1, cc[1]), self.around(2, cc[2])];
-        let n = self.cells[axis];
+    fn layer(&self, at: [usize; 3], axis: usize, up: bool) -> [Span; 3] {
+        let mut block = self.block(at);
+        let (n, c, length) = (self.cells[axis], at[axis], self.length[axis]);
         let side = if up {
-            (cc[axis] + 1 < n)
-                .then_some(cc[axis] + 1)
-                .or(self.wrap[axis].then_some(0))
+            if c + 1 < n {
+                Some((c + 1, 0.0))
+            } else {
+                self.wrap[axis].then_some((0, -length))
+            }
+        } else if c > 0 {
+            Some((c - 1, 0.0))
         } else {
-            cc[axis].checked_sub(1).or(self.wrap[axis].then_some(n - 1))
+            self.wrap[axis].then_some((n - 1, length))
         };
         block[axis] = match side {
-            Some(x) => Span { at: [x; 3], len: 1 },
-            None => Span { at: [0; 3], len: 0 },
+            Some((x, shift)) => Span {
+                at: [x; 3],
+                shift: [shift; 3],
+                len: 1,
+            },
+            None => Span {
+                at: [0; 3],
+                shift: [0.0; 3],
+                len: 0,
+            },
         };
         block
     }
@@ -590,16 +611,16 @@ impl Md {
     /// Append the particles of the cells in `block` to `out`, prefetching each as it is found
     /// so that their cache misses overlap.
     #[inline]
-    fn gather(&self, block: [Span; 3], out: &mut Vec<u32>) {
+    fn gather(&self, block: [Span; 3], out: &mut Vec<Candidate>) {
         let [xs, ys, zs] = block;
-        for &z in zs.cells() {
-            for &y in ys.cells() {
+        for (z, sz) in zs.cells() {
+            for (y, sy) in ys.cells() {
                 let row = (z * self.cells[1] + y) * self.cells[0];
-                for &x in xs.cells() {
+                for (x, sx) in xs.cells() {
                     let mut j = self.head[row + x];
                     while j != NONE {
                         prefetch(&self.p[j as usize]);
-                        out.push(j);
+                        out.push(Candidate { shift: [sx, sy, sz], j });
                         j = self.next[j as usize];
                     }
                 }
@@ -607,11 +628,11 @@ impl Md {
         }
     }
 
-    /// Call `f` for every particle in the 3^d cells around cell c.
-    fn for_neighbours(&self, c: usize, f: impl FnMut(usize)) {
-        let mut ids = Vec::new();
-        self.gather(self.block(c), &mut ids);
-        ids.into_iter().map(|j| j as usize).for_each(f);
+    /// Call `f` for every particle in the 3^d cells around the cell at `at`.
+    fn for_neighbours(&self, at: [usize; 3], f: impl FnMut(usize)) {
+        let mut found = Vec::new();
+        self.gather(self.block(at), &mut found);
+        found.into_iter().map(|c| c.j as usize).for_each(f);
     }
 
     /// r_a − r_b with the minimum-image convention along the periodic axes.
@@ -637,44 +658,36 @@ impl Md {
     /// The earliest collision of i (at `now`) with one of `candidates`: (time, partner,
     /// partner's velocity-change counter), or (∞, NONE, 0).
     #[inline]
-    fn best_collision(&self, i: usize, candidates: &[u32]) -> (f64, u32, u16) {
+    fn best_collision(&self, i: usize, candidates: &[Candidate]) -> (f64, u32, u16) {
         let pi = self.p[i];
         let contact = self.contact[pi.kind as usize];
         let mut best = (f64::INFINITY, NONE);
-        for &j in candidates {
+        for &Candidate { shift, j } in candidates {
             let pj = &self.p[j as usize];
             let s = contact[pj.kind as usize];
             let dt = self.now - pj.t;
-            let mut dr = [0.0; 3];
-            let mut dv = [0.0; 3];
-            for k in 0..3 {
-                let x = pi.r[k] - (pj.r[k] + pj.v[k] * dt);
-                // Minimum image as selects (the period is ∞ along a bounded axis).
-                let up = if x < -self.half_image[k] { self.image[k] } else { 0.0 };
-                let down = if x > self.half_image[k] { self.image[k] } else { 0.0 };
-                dr[k] = x + up - down;
-                dv[k] = pi.v[k] - pj.v[k];
-            }
-            let t = self.now + contact_delay(dr, dv, s);
-            if t < best.0 && j as usize != i && s >= 0.0 {
-                best = (t, j);
+            let dr = [0, 1, 2].map(|k| pi.r[k] + shift[k] - (pj.r[k] + pj.v[k] * dt));
+            let dv = [0, 1, 2].map(|k| pi.v[k] - pj.v[k]);
+            // i itself is among the candidates: dr = dv = 0, which never hits.
+            let delay = contact_delay(dr, dv, s);
+            if delay < best.0 && s >= 0.0 {
+                best = (delay, j);
             }
         }
-        let count = if best.1 == NONE {
-            0
+        if best.1 == NONE {
+            (f64::INFINITY, NONE, 0)
         } else {
-            self.p[best.1 as usize].count
-        };
-        (best.0, best.1, count)
+            (self.now + best.0, best.1, self.count[best.1 as usize])
+        }
     }
 
-    /// The earliest collision of i with the particles of the cells in `ranges`.
+    /// The earliest collision of i with the particles of the cells in `block`.
     fn scan(&mut self, i: usize, block: [Span; 3]) -> (f64, u32, u16) {
-        let mut ids = std::mem::take(&mut self.scratch);
-        ids.clear();
-        self.gather(block, &mut ids);
-        let best = self.best_collision(i, &ids);
-        self.scratch = ids;
+        let mut found = std::mem::take(&mut self.scratch);
+        found.clear();
+        self.gather(block, &mut found);
+        let best = self.best_collision(i, &found);
+        self.scratch = found;
         best
     }
 
@@ -682,7 +695,7 @@ impl Md {
     /// (or there was no partner in reach, which stays true until i's own velocity changes).
     fn collision_valid(&self, i: usize) -> bool {
         let plan = &self.plan[i];
-        plan.partner == NONE || self.p[plan.partner as usize].count == plan.partner_count
+        plan.partner == NONE || self.count[plan.partner as usize] == plan.partner_count
     }
 
     fn set_collision(&mut self, i: usize, (time, partner, count): (f64, u32, u16)) {
@@ -695,8 +708,7 @@ impl Md {
     /// Predict the next event of particle i (which must be at `now`) against all 3^d cells.
     fn predict(&mut self, i: usize) {
         debug_assert_eq!(self.p[i].t, self.now);
-        let c = self.plan[i].cell as usize;
-        let best = self.scan(i, self.block(c));
+        let best = self.scan(i, self.block(self.plan[i].at()));
         self.set_collision(i, best);
         self.schedule(i);
     }
@@ -708,8 +720,7 @@ impl Md {
             self.predict(i);
             return;
         }
-        let c = self.plan[i].cell as usize;
-        let candidate = self.scan(i, self.layer(c, axis, up));
+        let candidate = self.scan(i, self.layer(self.plan[i].at(), axis, up));
         if candidate.0 < self.plan[i].coll_time {
             self.set_collision(i, candidate);
         }
@@ -724,8 +735,7 @@ impl Md {
             best = self.plan[i].coll_time;
             event = Event::Collision;
         }
-        let c = self.plan[i].cell as usize;
-        let cc = self.coords_of(c);
+        let cc = self.plan[i].at();
         let (r, v) = (self.p[i].r, self.p[i].v);
         let origin = [0.0, -0.5 * self.length[1], 0.0];
         for k in 0..self.dims() {
@@ -758,7 +768,7 @@ impl Md {
             }
         }
         self.plan[i].event = event;
-        self.heap.update(i, best);
+        self.calendar.update(i, best);
     }
 
     /// Bring particle i to `now`, counting its plane crossings in the block (gas only).
@@ -798,7 +808,7 @@ impl Md {
             self.next_sample = self.now;
         }
         loop {
-            let (i, t) = self.heap.min();
+            let (i, t) = self.calendar.min();
             let global = end.min(self.next_sample).min(self.next_kick);
             if t > global {
                 self.now = global;
@@ -818,7 +828,7 @@ impl Md {
             self.now = t;
             self.events += 1;
             // Bring the likely next particle into the cache while this event is processed.
-            if let Some(next) = self.heap.runner_up() {
+            if let Some(next) = self.calendar.runner_up() {
                 prefetch(&self.plan[next]);
                 prefetch(&self.p[next]);
             }
@@ -883,8 +893,8 @@ impl Md {
         }
         let lost = 0.5 * (1.0 - alpha * alpha) * reduced * vn * vn;
         self.virial += s * impulse;
-        self.p[i].count = self.p[i].count.wrapping_add(1);
-        self.p[j].count = self.p[j].count.wrapping_add(1);
+        self.count[i] = self.count[i].wrapping_add(1);
+        self.count[j] = self.count[j].wrapping_add(1);
         self.plan[i].last = self.now;
         self.plan[j].last = self.now;
         if ki == 0 && kj == 0 {
@@ -929,7 +939,8 @@ impl Md {
     }
 
     fn cross(&mut self, i: usize, axis: usize, up: bool) {
-        let mut cc = self.coords_of(self.plan[i].cell as usize);
+        self.remove(i);
+        let mut cc = self.plan[i].at();
         let n = self.cells[axis];
         if up {
             cc[axis] += 1;
@@ -945,9 +956,8 @@ impl Md {
         } else {
             cc[axis] -= 1;
         }
-        self.remove(i);
-        let c = self.cell_index(cc);
-        self.insert(i, c);
+        self.plan[i].at = cc.map(|x| x as u16);
+        self.insert(i);
     }
 
     fn wall(&mut self, i: usize, top: bool, block: &mut Option<&mut Block>) {
@@ -971,7 +981,7 @@ impl Md {
         let half = 0.5 * self.length[1] - self.kinds[kind].radius;
         self.p[i].r[1] = if top { half } else { -half };
         self.p[i].v = v;
-        self.p[i].count = self.p[i].count.wrapping_add(1);
+        self.count[i] = self.count[i].wrapping_add(1);
         if kind == 0 {
             if let Some(b) = block.as_deref_mut() {
                 let w = self.weight();
@@ -1014,7 +1024,7 @@ impl Md {
                 gain += self.p[i].v[k] * dv + 0.5 * dv * dv;
                 self.p[i].v[k] += dv;
             }
-            self.p[i].count = self.p[i].count.wrapping_add(1);
+            self.count[i] = self.count[i].wrapping_add(1);
             if self.p[i].kind == 0 {
                 if let Some(b) = block.as_deref_mut() {
                     let bin = b.geometry.bin(self.p[i].r[1] / self.setup.mean_free_path);
@@ -1145,7 +1155,7 @@ impl Md {
         gap
     }
 
-    fn cell_of_position(&self, r: [f64; 3]) -> usize {
+    fn cell_of_position(&self, r: [f64; 3]) -> [usize; 3] {
         let mut r = r;
         for k in 0..self.dims() {
             if k != 1 || self.setup.boundary == Boundary::Periodic {
@@ -1155,7 +1165,7 @@ impl Md {
                 }
             }
         }
-        self.cell_of(r)
+        self.cell_coords(r)
     }
 
     /// Scale all velocities by `factor` (then every prediction again).
@@ -1168,7 +1178,7 @@ impl Md {
             for k in 0..3 {
                 self.p[i].v[k] *= factor;
             }
-            self.p[i].count = self.p[i].count.wrapping_add(1);
+            self.count[i] = self.count[i].wrapping_add(1);
         }
         for i in 0..self.p.len() {
             self.predict(i);

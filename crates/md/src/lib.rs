@@ -8,7 +8,7 @@
 //!   collisions, cell crossings, the TC model against inelastic collapse, Case I kicks,
 //!   sampling into the same `Block`s as the DSMC engine.
 
+pub mod calendar;
 pub mod engine;
-pub mod heap;
 
 pub use engine::{Boundary, Md, MdError, MdSetup};

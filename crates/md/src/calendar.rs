@@ -1,0 +1,367 @@
+//! The event calendar: a bucket queue (calendar queue) of the particles' next events, O(1)
+//! per event on average, with lazy deletion.
+//!
+//! Time is cut into buckets of width w. Events of the current bucket (and any earlier, which
+//! can follow a global event such as a kick) sit in a small binary heap, `soon`; the events of
+//! the next `buckets.len()` buckets sit unsorted in their bucket, and later ones in `later`,
+//! which is sorted into the buckets once per turn of the calendar (a "year"). When `soon` runs
+//! empty, the next bucket becomes `soon`. A particle's new event does not remove its old one:
+//! every entry carries the particle's update stamp, and entries whose stamp is no longer the
+//! particle's are dropped when they are reached.
+//!
+//! The width is set so that a bucket holds about `PER_BUCKET` entries: first from the mean
+//! delay of the events present, then again at the start of each year from the entries the
+//! buckets held during the last one (the event rate changes as a gas heats or cools). With
+//! one event per particle, a heap costs a sift of log N levels per event, each a cache miss at
+//! large N; here an event costs a push into one bucket and a pop from a heap of ~`PER_BUCKET`.
+
+use serde::{Deserialize, Serialize};
+
+/// Target number of entries per bucket.
+const PER_BUCKET: f64 = 8.0;
+
+/// Buckets per particle: the calendar spans about twice the mean time between two events of
+/// one particle.
+const BUCKETS_PER_PARTICLE: f64 = 2.0 / PER_BUCKET;
+
+/// One scheduled event: time, particle and the particle's update stamp when it was scheduled.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+struct Entry {
+    time: f64,
+    particle: u32,
+    stamp: u32,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct EventCalendar {
+    /// Bucket width; 0 until the first layout.
+    width: f64,
+    /// Absolute number of the current bucket, [current·w, (current+1)·w).
+    current: u64,
+    /// Entries of the current bucket and earlier: a binary min-heap by time.
+    soon: Vec<Entry>,
+    /// Bucket b, for current < b < current + len, at index b mod len (len a power of two).
+    buckets: Vec<Vec<Entry>>,
+    /// Entries beyond the last bucket (and all of them before the first layout).
+    later: Vec<Entry>,
+    /// Update stamp of each particle: an entry is valid while its stamp is the particle's.
+    stamp: Vec<u32>,
+    /// Entries held (valid or not).
+    len: usize,
+    /// Entries the buckets held when they became current, and buckets passed, this year.
+    drained: u64,
+    passed: u64,
+}
+
+impl EventCalendar {
+    /// A calendar for `n` particles, none with an event.
+    pub fn new(n: usize) -> Self {
+        let buckets = ((n as f64 * BUCKETS_PER_PARTICLE) as usize).max(16).next_power_of_two();
+        EventCalendar {
+            width: 0.0,
+            current: 0,
+            soon: Vec::new(),
+            buckets: vec![Vec::new(); buckets],
+            later: Vec::new(),
+            stamp: vec![0; n],
+            len: 0,
+            drained: 0,
+            passed: 0,
+        }
+    }
+
+    /// Set the event time of particle i (+∞: no event), replacing its previous one.
+    #[inline]
+    pub fn update(&mut self, i: usize, time: f64) {
+        let stamp = self.stamp[i].wrapping_add(1);
+        self.stamp[i] = stamp;
+        if time.is_finite() {
+            self.insert(Entry {
+                time,
+                particle: i as u32,
+                stamp,
+            });
+        }
+    }
+
+    /// The particle with the earliest event, and its time ((0, +∞) if there is none).
+    #[inline]
+    pub fn min(&mut self) -> (usize, f64) {
+        loop {
+            if let Some(top) = self.soon.first() {
+                if self.valid(top) {
+                    return (top.particle as usize, top.time);
+                }
+                self.pop();
+            } else if self.len == 0 {
+                return (0, f64::INFINITY);
+            } else if self.width == 0.0 {
+                self.lay_out(1.0);
+            } else {
+                self.advance();
+            }
+        }
+    }
+
+    /// A particle with one of the next events after the first (a hint for prefetching).
+    #[inline]
+    pub fn runner_up(&self) -> Option<usize> {
+        let next = match (self.soon.get(1), self.soon.get(2)) {
+            (Some(a), Some(b)) if b.time < a.time => b,
+            (Some(a), _) => a,
+            _ => return None,
+        };
+        Some(next.particle as usize)
+    }
+
+    #[inline]
+    fn valid(&self, e: &Entry) -> bool {
+        self.stamp[e.particle as usize] == e.stamp
+    }
+
+    #[inline]
+    fn bucket_of(&self, time: f64) -> u64 {
+        (time / self.width) as u64
+    }
+
+    #[inline]
+    fn insert(&mut self, e: Entry) {
+        self.len += 1;
+        if self.width == 0.0 {
+            self.later.push(e);
+            return;
+        }
+        let b = self.bucket_of(e.time);
+        if b <= self.current {
+            self.push_soon(e);
+        } else if b - self.current < self.buckets.len() as u64 {
+            let mask = self.buckets.len() as u64 - 1;
+            self.buckets[(b & mask) as usize].push(e);
+        } else {
+            self.later.push(e);
+        }
+    }
+
+    /// Make the next bucket current; at the start of a year, sort `later` into the buckets
+    /// and adjust the width to the entries per bucket of the year that ended.
+    fn advance(&mut self) {
+        self.current += 1;
+        let len = self.buckets.len() as u64;
+        let k = (self.current & (len - 1)) as usize;
+        std::mem::swap(&mut self.soon, &mut self.buckets[k]);
+        self.len -= self.soon.len();
+        self.drained += self.soon.len() as u64;
+        self.passed += 1;
+        let stamp = &self.stamp;
+        self.soon.retain(|e| stamp[e.particle as usize] == e.stamp);
+        self.len += self.soon.len();
+        self.heapify();
+        if self.current % len == 0 {
+            let per_bucket = self.drained as f64 / self.passed as f64;
+            if !(0.5 * PER_BUCKET..=2.0 * PER_BUCKET).contains(&per_bucket) {
+                self.lay_out((per_bucket / PER_BUCKET).clamp(1.0 / 64.0, 64.0).recip());
+                return;
+            }
+            self.drained = 0;
+            self.passed = 0;
+            let later = std::mem::take(&mut self.later);
+            self.len -= later.len();
+            for e in later {
+                if self.valid(&e) {
+                    self.insert(e);
+                }
+            }
+        }
+    }
+
+    /// Put every valid entry in place again with the width scaled by `factor` (the first
+    /// time: from the mean delay of the entries after the earliest).
+    fn lay_out(&mut self, factor: f64) {
+        let mut all = std::mem::take(&mut self.later);
+        all.append(&mut self.soon);
+        for b in &mut self.buckets {
+            all.append(b);
+        }
+        let stamp = &self.stamp;
+        all.retain(|e| stamp[e.particle as usize] == e.stamp);
+        let first = all.iter().map(|e| e.time).fold(f64::INFINITY, f64::min);
+        self.width = if self.width == 0.0 {
+            let mean_delay = all.iter().map(|e| e.time - first).sum::<f64>() / all.len() as f64;
+            PER_BUCKET * mean_delay / all.len() as f64
+        } else {
+            self.width * factor
+        };
+        if !(self.width > 0.0 && self.width.is_finite()) {
+            self.width = 1.0;
+        }
+        self.current = if first.is_finite() { self.bucket_of(first) } else { 0 };
+        self.drained = 0;
+        self.passed = 0;
+        self.len = 0;
+        for e in all {
+            self.insert(e);
+        }
+    }
+
+    fn push_soon(&mut self, e: Entry) {
+        let mut k = self.soon.len();
+        self.soon.push(e);
+        while k > 0 {
+            let parent = (k - 1) / 2;
+            if self.soon[parent].time <= e.time {
+                break;
+            }
+            self.soon[k] = self.soon[parent];
+            k = parent;
+        }
+        self.soon[k] = e;
+    }
+
+    /// Remove the root of `soon`.
+    fn pop(&mut self) {
+        self.len -= 1;
+        let last = self.soon.pop().expect("pop from an empty heap");
+        if !self.soon.is_empty() {
+            self.sift_down(0, last);
+        }
+    }
+
+    fn sift_down(&mut self, mut k: usize, e: Entry) {
+        let n = self.soon.len();
+        loop {
+            let left = 2 * k + 1;
+            if left >= n {
+                break;
+            }
+            let right = left + 1;
+            let child = if right < n && self.soon[right].time < self.soon[left].time {
+                right
+            } else {
+                left
+            };
+            if self.soon[child].time >= e.time {
+                break;
+            }
+            self.soon[k] = self.soon[child];
+            k = child;
+        }
+        self.soon[k] = e;
+    }
+
+    fn heapify(&mut self) {
+        for k in (0..self.soon.len() / 2).rev() {
+            let e = self.soon[k];
+            self.sift_down(k, e);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A linear congruential generator of uniform numbers in [0, 1).
+    struct Lcg(u64);
+
+    impl Lcg {
+        fn next(&mut self) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    /// The earliest event by a linear search (the reference).
+    fn earliest(times: &[f64]) -> (usize, f64) {
+        let mut best = (0, f64::INFINITY);
+        for (i, &t) in times.iter().enumerate() {
+            if t < best.1 {
+                best = (i, t);
+            }
+        }
+        best
+    }
+
+    #[test]
+    fn keeps_the_minimum_through_updates() {
+        let mut c = EventCalendar::new(6);
+        for (i, t) in [5.0, 3.0, 8.0, 1.0, 9.0, 4.0].into_iter().enumerate() {
+            c.update(i, t);
+        }
+        assert_eq!(c.min(), (3, 1.0));
+        c.update(3, 10.0);
+        assert_eq!(c.min(), (1, 3.0));
+        c.update(4, 0.5);
+        assert_eq!(c.min(), (4, 0.5));
+        let mut order = Vec::new();
+        for _ in 0..6 {
+            let (i, t) = c.min();
+            order.push(t);
+            c.update(i, f64::INFINITY);
+        }
+        assert_eq!(order, vec![0.5, 3.0, 4.0, 5.0, 8.0, 10.0]);
+        assert_eq!(c.min().1, f64::INFINITY);
+    }
+
+    #[test]
+    fn sorts_many_random_times() {
+        let n = 1000;
+        let mut c = EventCalendar::new(n);
+        let mut rng = Lcg(12345);
+        let mut times: Vec<f64> = (0..n).map(|_| rng.next()).collect();
+        for (i, &t) in times.iter().enumerate() {
+            c.update(i, t);
+        }
+        times.sort_by(f64::total_cmp);
+        let popped: Vec<f64> = (0..n)
+            .map(|_| {
+                let (i, t) = c.min();
+                c.update(i, f64::INFINITY);
+                t
+            })
+            .collect();
+        assert_eq!(popped, times);
+    }
+
+    /// An event loop as the engine runs it, against a linear search: the earliest particle is
+    /// rescheduled after a random delay and a random other one is changed (a collision's
+    /// partner), for many years of the calendar, with the event rate falling a hundredfold
+    /// half-way (the width must follow) and, at times, every particle rescheduled from a time
+    /// before the current bucket (as a kick does).
+    #[test]
+    fn follows_an_event_loop_through_rate_changes() {
+        let n = 500;
+        let mut c = EventCalendar::new(n);
+        let mut rng = Lcg(7);
+        let mut times: Vec<f64> = (0..n).map(|_| rng.next()).collect();
+        for (i, &t) in times.iter().enumerate() {
+            c.update(i, t);
+        }
+        let mut now = 0.0;
+        for step in 0..200_000 {
+            let scale = if step < 100_000 { 1.0 } else { 100.0 };
+            let (i, t) = c.min();
+            assert_eq!((i, t), earliest(&times), "step {step}");
+            assert!(t >= now);
+            now = t;
+            times[i] = now + scale * rng.next();
+            c.update(i, times[i]);
+            let j = (rng.next() * n as f64) as usize;
+            times[j] = if rng.next() < 0.01 {
+                f64::INFINITY
+            } else {
+                now + scale * rng.next()
+            };
+            c.update(j, times[j]);
+            if step % 50_000 == 49_999 {
+                now -= 0.5 * scale;
+                for (k, time) in times.iter_mut().enumerate() {
+                    *time = now + scale * rng.next();
+                    c.update(k, *time);
+                }
+            }
+        }
+    }
+}
