@@ -156,7 +156,7 @@ impl EventCalendar {
         self.soon.retain(|e| stamp[e.particle as usize] == e.stamp);
         self.len += self.soon.len();
         self.heapify();
-        if self.current % len == 0 {
+        if self.current.is_multiple_of(len) {
             let per_bucket = self.drained as f64 / self.passed as f64;
             if !(0.5 * PER_BUCKET..=2.0 * PER_BUCKET).contains(&per_bucket) {
                 self.lay_out((per_bucket / PER_BUCKET).clamp(1.0 / 64.0, 64.0).recip());

@@ -123,7 +123,7 @@ impl std::error::Error for MdError {}
 /// Up to three cells along one axis: their coordinates, and for each the shift of r_i − r_j
 /// for a partner in it (∓L where the cell is the periodic image across the box edge, else 0):
 /// the minimum image, found once per cell instead of once per candidate.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
 struct Span {
     at: [usize; 3],
     shift: [f64; 3],
@@ -131,10 +131,33 @@ struct Span {
 }
 
 impl Span {
+    const EMPTY: Span = Span {
+        at: [0; 3],
+        shift: [0.0; 3],
+        len: 0,
+    };
+
+    fn one(at: usize, shift: f64) -> Span {
+        Span {
+            at: [at; 3],
+            shift: [shift; 3],
+            len: 1,
+        }
+    }
+
     #[inline]
     fn cells(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
         self.at[..self.len].iter().copied().zip(self.shift)
     }
+}
+
+/// The neighbour cells of every cell coordinate along one axis, computed once: the 3 cells
+/// around it (`Md::around`) and the single cell below and above it (the layer a crossing
+/// adds; empty beyond a wall).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct Neighbours {
+    around: Vec<Span>,
+    sides: Vec<[Span; 2]>,
 }
 
 /// A particle of a scanned cell and the shift of its cell (see `Span`).
@@ -215,6 +238,7 @@ pub struct Md {
     length: [f64; 3],
     cells: [usize; 3],
     width: [f64; 3],
+    neighbours: [Neighbours; 3],
     p: Vec<Particle>,
     plan: Vec<Plan>,
     /// Velocity-change counter of each particle (wrapping: a stored prediction is checked long
@@ -354,6 +378,10 @@ impl Md {
             length,
             cells,
             width,
+            neighbours: std::array::from_fn(|_| Neighbours {
+                around: Vec::new(),
+                sides: Vec::new(),
+            }),
             p: Vec::with_capacity(n),
             plan: Vec::with_capacity(n),
             count: vec![0; n],
@@ -380,6 +408,7 @@ impl Md {
             setup,
         };
         md.contact = md.contact_table();
+        md.neighbours = [0, 1, 2].map(|axis| md.neighbours_along(axis));
         md.image = [0, 1, 2].map(|k| if md.wrap[k] { md.length[k] } else { f64::INFINITY });
         md.half_image = md.image.map(|l| 0.5 * l);
         md.place()?;
@@ -570,61 +599,93 @@ impl Md {
         span
     }
 
+    fn neighbours_along(&self, axis: usize) -> Neighbours {
+        let (n, length) = (self.cells[axis], self.length[axis]);
+        let wrap = self.wrap[axis] && n > 1;
+        let sides = (0..n)
+            .map(|c| {
+                let below = if c > 0 {
+                    Span::one(c - 1, 0.0)
+                } else if wrap {
+                    Span::one(n - 1, length)
+                } else {
+                    Span::EMPTY
+                };
+                let above = if c + 1 < n {
+                    Span::one(c + 1, 0.0)
+                } else if wrap {
+                    Span::one(0, -length)
+                } else {
+                    Span::EMPTY
+                };
+                [below, above]
+            })
+            .collect();
+        Neighbours {
+            around: (0..n).map(|c| self.around(axis, c)).collect(),
+            sides,
+        }
+    }
+
     /// The 3^d block of cells around the cell at `at`.
     #[inline]
-    fn block(&self, at: [usize; 3]) -> [Span; 3] {
-        [self.around(0, at[0]), self.around(1, at[1]), self.around(2, at[2])]
+    fn block(&self, at: [usize; 3]) -> [&Span; 3] {
+        [0, 1, 2].map(|k| &self.neighbours[k].around[at[k]])
     }
 
     /// The layer of the block around the cell at `at` on the `up` side along `axis`: the
     /// cells that became neighbours by a crossing into it (none beyond a wall).
     #[inline]
-    fn layer(&self, at: [usize; 3], axis: usize, up: bool) -> [Span; 3] {
+    fn layer(&self, at: [usize; 3], axis: usize, up: bool) -> [&Span; 3] {
         let mut block = self.block(at);
-        let (n, c, length) = (self.cells[axis], at[axis], self.length[axis]);
-        let side = if up {
-            if c + 1 < n {
-                Some((c + 1, 0.0))
-            } else {
-                self.wrap[axis].then_some((0, -length))
-            }
-        } else if c > 0 {
-            Some((c - 1, 0.0))
-        } else {
-            self.wrap[axis].then_some((n - 1, length))
-        };
-        block[axis] = match side {
-            Some((x, shift)) => Span {
-                at: [x; 3],
-                shift: [shift; 3],
-                len: 1,
-            },
-            None => Span {
-                at: [0; 3],
-                shift: [0.0; 3],
-                len: 0,
-            },
-        };
+        block[axis] = &self.neighbours[axis].sides[at[axis]][usize::from(up)];
         block
     }
 
     /// Append the particles of the cells in `block` to `out`, prefetching each as it is found
     /// so that their cache misses overlap.
+    ///
+    /// The lists are walked breadth-first and without branches on what is read: first the
+    /// head of every cell, then the next particle of every particle found, round by round.
+    /// So the loads of one round are independent of each other and overlap, instead of
+    /// waiting each on a mispredicted "is this cell empty" branch.
     #[inline]
-    fn gather(&self, block: [Span; 3], out: &mut Vec<Candidate>) {
+    fn gather(&self, block: [&Span; 3], out: &mut Vec<Candidate>) {
         let [xs, ys, zs] = block;
+        // Entries before `round` are particles whose successor is already in `out`.
+        let mut round = out.len();
         for (z, sz) in zs.cells() {
             for (y, sy) in ys.cells() {
                 let row = (z * self.cells[1] + y) * self.cells[0];
                 for (x, sx) in xs.cells() {
-                    let mut j = self.head[row + x];
-                    while j != NONE {
-                        prefetch(&self.p[j as usize]);
-                        out.push(Candidate { shift: [sx, sy, sz], j });
-                        j = self.next[j as usize];
-                    }
+                    out.push(Candidate {
+                        shift: [sx, sy, sz],
+                        j: self.head[row + x],
+                    });
                 }
             }
+        }
+        loop {
+            // Keep the particles of this round (drop the list ends), without branching.
+            let mut kept = round;
+            for k in round..out.len() {
+                let c = out[k];
+                out[kept] = c;
+                kept += usize::from(c.j != NONE);
+            }
+            out.truncate(kept);
+            if kept == round {
+                break;
+            }
+            for k in round..kept {
+                let c = out[k];
+                prefetch(&self.p[c.j as usize]);
+                out.push(Candidate {
+                    shift: c.shift,
+                    j: self.next[c.j as usize],
+                });
+            }
+            round = kept;
         }
     }
 
@@ -681,11 +742,17 @@ impl Md {
         }
     }
 
-    /// The earliest collision of i with the particles of the cells in `block`.
-    fn scan(&mut self, i: usize, block: [Span; 3]) -> (f64, u32, u16) {
+    /// The earliest collision of i with the particles of the 3^d block around its cell, or
+    /// (`Some((axis, up))`) of the layer a crossing added.
+    fn scan(&mut self, i: usize, layer: Option<(usize, bool)>) -> (f64, u32, u16) {
         let mut found = std::mem::take(&mut self.scratch);
         found.clear();
-        self.gather(block, &mut found);
+        let at = self.plan[i].at();
+        let cells = match layer {
+            None => self.block(at),
+            Some((axis, up)) => self.layer(at, axis, up),
+        };
+        self.gather(cells, &mut found);
         let best = self.best_collision(i, &found);
         self.scratch = found;
         best
@@ -708,7 +775,7 @@ impl Md {
     /// Predict the next event of particle i (which must be at `now`) against all 3^d cells.
     fn predict(&mut self, i: usize) {
         debug_assert_eq!(self.p[i].t, self.now);
-        let best = self.scan(i, self.block(self.plan[i].at()));
+        let best = self.scan(i, None);
         self.set_collision(i, best);
         self.schedule(i);
     }
@@ -720,7 +787,7 @@ impl Md {
             self.predict(i);
             return;
         }
-        let candidate = self.scan(i, self.layer(self.plan[i].at(), axis, up));
+        let candidate = self.scan(i, Some((axis, up)));
         if candidate.0 < self.plan[i].coll_time {
             self.set_collision(i, candidate);
         }
@@ -729,43 +796,30 @@ impl Md {
 
     /// The earliest of i's stored collision, cell crossing and wall collision.
     fn schedule(&mut self, i: usize) {
-        let mut best = f64::INFINITY;
-        let mut event = Event::None;
-        if self.plan[i].partner != NONE && self.collision_valid(i) {
-            best = self.plan[i].coll_time;
-            event = Event::Collision;
-        }
+        use std::hint::select_unpredictable as select;
+        let valid = self.plan[i].partner != NONE && self.collision_valid(i);
+        let mut best = select(valid, self.plan[i].coll_time, f64::INFINITY);
+        let mut event = select(valid, Event::Collision, Event::None);
         let cc = self.plan[i].at();
         let (r, v) = (self.p[i].r, self.p[i].v);
         let origin = [0.0, -0.5 * self.length[1], 0.0];
+        // The signs of the velocity components are random: selects, not branches.
         for k in 0..self.dims() {
-            let (t, up) = if v[k] > 0.0 {
-                ((origin[k] + (cc[k] + 1) as f64 * self.width[k] - r[k]) / v[k], true)
-            } else if v[k] < 0.0 {
-                ((origin[k] + cc[k] as f64 * self.width[k] - r[k]) / v[k], false)
-            } else {
-                (f64::INFINITY, false)
-            };
-            let t = self.now + t.max(0.0);
-            if t < best {
-                best = t;
-                event = Event::Cross { axis: k as u8, up };
-            }
+            let up = v[k] > 0.0;
+            let edge = origin[k] + (cc[k] + usize::from(up)) as f64 * self.width[k];
+            let t = select(v[k] != 0.0, self.now + ((edge - r[k]) / v[k]).max(0.0), f64::INFINITY);
+            let earlier = t < best;
+            best = select(earlier, t, best);
+            event = select(earlier, Event::Cross { axis: k as u8, up }, event);
         }
         if let Boundary::Walls { .. } = self.setup.boundary {
             let half = 0.5 * self.length[1] - self.kinds[self.p[i].kind as usize].radius;
-            let (t, top) = if v[1] > 0.0 {
-                ((half - r[1]) / v[1], true)
-            } else if v[1] < 0.0 {
-                ((-half - r[1]) / v[1], false)
-            } else {
-                (f64::INFINITY, false)
-            };
-            let t = self.now + t.max(0.0);
-            if t <= best {
-                best = t;
-                event = Event::Wall { top };
-            }
+            let top = v[1] > 0.0;
+            let edge = select(top, half, -half);
+            let t = select(v[1] != 0.0, self.now + ((edge - r[1]) / v[1]).max(0.0), f64::INFINITY);
+            let first = t <= best;
+            best = select(first, t, best);
+            event = select(first, Event::Wall { top }, event);
         }
         self.plan[i].event = event;
         self.calendar.update(i, best);
