@@ -2,20 +2,24 @@
 //!
 //! Every particle carries one predicted event: a collision with a partner (valid while the
 //! partner's velocity-change counter is unchanged: lazy invalidation), a crossing of its cell's
-//! boundary, or (slab) a wall collision. The earliest of all is popped from the heap and
-//! processed; the particles whose velocity changed are predicted again against the 3^d cells
-//! around them. Particles are advanced lazily: each stores the time of its position.
+//! boundary, or (slab) a wall collision. The earliest of all is taken from the event calendar
+//! (a calendar queue, O(1) per event) and processed; the particles whose velocity changed are
+//! predicted again against the 3^d cells around them. Particles are advanced lazily: each
+//! stores the time of its position.
 //!
 //! Cells: the box is cut into cells at least as wide as the largest contact distance, and wide
 //! enough to hold about `cell_occupancy` particles on average (default 0.6): in a dilute gas
 //! (φ = 0.0071, λ̄ ≈ 17σ) cells of one diameter would make nearly every event a cell crossing;
 //! cells of (0.6/n)^{1/3} ≈ 3.5σ make ~14 events per collision while a crossing looks at only
 //! the ~5 particles of the new layer of cells. Larger cells mean fewer crossings but more
-//! candidates per prediction; `granseg bench md --cell-occupancy` measured 0.5-0.7 fastest.
+//! candidates per prediction; `granseg bench md --cell-occupancy` measured 0.3-0.8 equally
+//! fast at φ = 0.0071 (and 0.5-0.7 fastest before the calendar queue).
 //!
-//! Speed: the cost of an event is the scan of its candidates (prefetched as they are found, so
-//! their cache misses overlap), the heap update (a 4-ary heap, children in one cache line) and
-//! the particle's own data (its `Particle` and `Plan`, one aligned line each).
+//! Speed: the cost of an event is the scan of its candidates (cell lists walked breadth-first
+//! without branches on what is read, candidates prefetched as they are found, the minimum image
+//! taken once per cell, a branch-free contact time), the calendar update (a push into one
+//! bucket) and the particle's own data (its `Particle` and `Plan`, one aligned line each; the
+//! velocity-change counters in a small array of their own).
 //!
 //! Units inside the engine: σ = m = 1, T− = 1; the sampler gets positions and times in mean
 //! free paths λ̄ (as the DSMC engine gives them).
@@ -120,35 +124,45 @@ impl fmt::Display for MdError {
 
 impl std::error::Error for MdError {}
 
-/// Up to three cells along one axis: their coordinates, and for each the shift of r_i − r_j
-/// for a partner in it (∓L where the cell is the periodic image across the box edge, else 0):
-/// the minimum image, found once per cell instead of once per candidate.
+/// Up to three cells along one axis: their coordinates, and for each its periodic image
+/// along the axis as a digit of an image code (`Md::images`): 0 for a plain neighbour, 1
+/// (times the axis's stride 1, 3 or 9) for the image below the box edge, whose partners are
+/// reached with r_i − r_j + L, 2 (times the stride) for the one above (− L). So the minimum
+/// image is found once per cell, not once per candidate.
 #[derive(Debug, Clone, Copy, Serialize, Deserialize)]
 struct Span {
-    at: [usize; 3],
-    shift: [f64; 3],
-    len: usize,
+    at: [u32; 3],
+    image: [u8; 3],
+    len: u8,
 }
 
 impl Span {
     const EMPTY: Span = Span {
         at: [0; 3],
-        shift: [0.0; 3],
+        image: [0; 3],
         len: 0,
     };
 
-    fn one(at: usize, shift: f64) -> Span {
+    fn one(at: usize, image: u8) -> Span {
         Span {
-            at: [at; 3],
-            shift: [shift; 3],
+            at: [at as u32; 3],
+            image: [image; 3],
             len: 1,
         }
     }
 
     #[inline]
-    fn cells(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
-        self.at[..self.len].iter().copied().zip(self.shift)
+    fn cells(&self) -> impl Iterator<Item = (usize, u8)> + '_ {
+        self.at[..usize::from(self.len)]
+            .iter()
+            .map(|&x| x as usize)
+            .zip(self.image)
     }
+}
+
+/// The image code of a cell beyond the edge of the box along `axis` (`up`: above it).
+fn image_code(axis: usize, up: bool) -> u8 {
+    (1 + u8::from(up)) * [1, 3, 9][axis]
 }
 
 /// The neighbour cells of every cell coordinate along one axis, computed once: the 3 cells
@@ -160,11 +174,11 @@ struct Neighbours {
     sides: Vec<[Span; 2]>,
 }
 
-/// A particle of a scanned cell and the shift of its cell (see `Span`).
+/// A particle of a scanned cell and the image code of its cell (see `Span`).
 #[derive(Debug, Clone, Copy)]
 struct Candidate {
-    shift: [f64; 3],
     j: u32,
+    image: u32,
 }
 
 /// What a particle's scheduled event is (a collision: the one in its `Plan`).
@@ -239,6 +253,8 @@ pub struct Md {
     cells: [usize; 3],
     width: [f64; 3],
     neighbours: [Neighbours; 3],
+    /// Shift of r_i − r_j by image code (see `Span`).
+    images: [[f64; 3]; 27],
     p: Vec<Particle>,
     plan: Vec<Plan>,
     /// Velocity-change counter of each particle (wrapping: a stored prediction is checked long
@@ -382,6 +398,7 @@ impl Md {
                 around: Vec::new(),
                 sides: Vec::new(),
             }),
+            images: [[0.0; 3]; 27],
             p: Vec::with_capacity(n),
             plan: Vec::with_capacity(n),
             count: vec![0; n],
@@ -409,6 +426,7 @@ impl Md {
         };
         md.contact = md.contact_table();
         md.neighbours = [0, 1, 2].map(|axis| md.neighbours_along(axis));
+        md.images = md.images();
         md.image = [0, 1, 2].map(|k| if md.wrap[k] { md.length[k] } else { f64::INFINITY });
         md.half_image = md.image.map(|l| 0.5 * l);
         md.place()?;
@@ -573,48 +591,52 @@ impl Md {
     #[inline]
     fn around(&self, axis: usize, c: usize) -> Span {
         let n = self.cells[axis];
-        let mut span = Span {
-            at: [c; 3],
-            shift: [0.0; 3],
-            len: 1,
-        };
+        let mut span = Span::one(c, 0);
         if n == 1 {
             return span;
         }
-        let mut push = |x: usize, shift: f64| {
-            span.at[span.len] = x;
-            span.shift[span.len] = shift;
+        let mut push = |x: usize, image: u8| {
+            span.at[usize::from(span.len)] = x as u32;
+            span.image[usize::from(span.len)] = image;
             span.len += 1;
         };
         if c > 0 {
-            push(c - 1, 0.0);
+            push(c - 1, 0);
         } else if self.wrap[axis] {
-            push(n - 1, self.length[axis]);
+            push(n - 1, image_code(axis, false));
         }
         if c + 1 < n {
-            push(c + 1, 0.0);
+            push(c + 1, 0);
         } else if self.wrap[axis] {
-            push(0, -self.length[axis]);
+            push(0, image_code(axis, true));
         }
         span
     }
 
+    /// The shift of r_i − r_j for each image code (digit per axis: 0 none, 1 +L, 2 −L).
+    fn images(&self) -> [[f64; 3]; 27] {
+        std::array::from_fn(|code| {
+            let digits = [code % 3, code / 3 % 3, code / 9];
+            [0, 1, 2].map(|k| [0.0, self.length[k], -self.length[k]][digits[k]])
+        })
+    }
+
     fn neighbours_along(&self, axis: usize) -> Neighbours {
-        let (n, length) = (self.cells[axis], self.length[axis]);
+        let n = self.cells[axis];
         let wrap = self.wrap[axis] && n > 1;
         let sides = (0..n)
             .map(|c| {
                 let below = if c > 0 {
-                    Span::one(c - 1, 0.0)
+                    Span::one(c - 1, 0)
                 } else if wrap {
-                    Span::one(n - 1, length)
+                    Span::one(n - 1, image_code(axis, false))
                 } else {
                     Span::EMPTY
                 };
                 let above = if c + 1 < n {
-                    Span::one(c + 1, 0.0)
+                    Span::one(c + 1, 0)
                 } else if wrap {
-                    Span::one(0, -length)
+                    Span::one(0, image_code(axis, true))
                 } else {
                     Span::EMPTY
                 };
@@ -659,8 +681,8 @@ impl Md {
                 let row = (z * self.cells[1] + y) * self.cells[0];
                 for (x, sx) in xs.cells() {
                     out.push(Candidate {
-                        shift: [sx, sy, sz],
                         j: self.head[row + x],
+                        image: u32::from(sx + sy + sz),
                     });
                 }
             }
@@ -681,8 +703,8 @@ impl Md {
                 let c = out[k];
                 prefetch(&self.p[c.j as usize]);
                 out.push(Candidate {
-                    shift: c.shift,
                     j: self.next[c.j as usize],
+                    image: c.image,
                 });
             }
             round = kept;
@@ -723,7 +745,8 @@ impl Md {
         let pi = self.p[i];
         let contact = self.contact[pi.kind as usize];
         let mut best = (f64::INFINITY, NONE);
-        for &Candidate { shift, j } in candidates {
+        for &Candidate { j, image } in candidates {
+            let shift = self.images[image as usize];
             let pj = &self.p[j as usize];
             let s = contact[pj.kind as usize];
             let dt = self.now - pj.t;

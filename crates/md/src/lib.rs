@@ -3,7 +3,8 @@
 //! between thermal walls at y = ±h/2 moving along x (VGK14 sec. IV), or fully periodic (for
 //! validation and benchmarks).
 //!
-//! - [`heap`]: the event calendar, an indexed 4-ary heap with one entry per particle.
+//! - [`calendar`]: the event calendar, a calendar queue (bucket queue) of the particles' next
+//!   events with lazy deletion by update stamps, O(1) per event.
 //! - [`engine`]: the dynamics: free flight, pair collisions (VGK14 eqs. 2.3, 2.17), wall
 //!   collisions, cell crossings, the TC model against inelastic collapse, Case I kicks,
 //!   sampling into the same `Block`s as the DSMC engine.
