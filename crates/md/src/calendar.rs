@@ -17,8 +17,9 @@
 
 use serde::{Deserialize, Serialize};
 
-/// Target number of entries per bucket.
-const PER_BUCKET: f64 = 8.0;
+/// Target number of entries per bucket (`granseg bench md` at N = 10^5: 16-64 alike and
+/// faster than 4 or 8; 16 best at N = 10^4, 64 at 10^6).
+const PER_BUCKET: f64 = 32.0;
 
 /// Buckets per particle: the calendar spans about twice the mean time between two events of
 /// one particle.
