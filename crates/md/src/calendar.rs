@@ -274,6 +274,18 @@ mod tests {
         }
     }
 
+    /// A calendar of n particles with uniform random event times in [0, 1), the generator
+    /// and the times.
+    fn filled(n: usize, seed: u64) -> (EventCalendar, Lcg, Vec<f64>) {
+        let mut c = EventCalendar::new(n);
+        let mut rng = Lcg(seed);
+        let times: Vec<f64> = (0..n).map(|_| rng.next()).collect();
+        for (i, &t) in times.iter().enumerate() {
+            c.update(i, t);
+        }
+        (c, rng, times)
+    }
+
     /// The earliest event by a linear search (the reference).
     fn earliest(times: &[f64]) -> (usize, f64) {
         let mut best = (0, f64::INFINITY);
@@ -309,12 +321,7 @@ mod tests {
     #[test]
     fn sorts_many_random_times() {
         let n = 1000;
-        let mut c = EventCalendar::new(n);
-        let mut rng = Lcg(12345);
-        let mut times: Vec<f64> = (0..n).map(|_| rng.next()).collect();
-        for (i, &t) in times.iter().enumerate() {
-            c.update(i, t);
-        }
+        let (mut c, _, mut times) = filled(n, 12345);
         times.sort_by(f64::total_cmp);
         let popped: Vec<f64> = (0..n)
             .map(|_| {
@@ -334,12 +341,7 @@ mod tests {
     #[test]
     fn follows_an_event_loop_through_rate_changes() {
         let n = 500;
-        let mut c = EventCalendar::new(n);
-        let mut rng = Lcg(7);
-        let mut times: Vec<f64> = (0..n).map(|_| rng.next()).collect();
-        for (i, &t) in times.iter().enumerate() {
-            c.update(i, t);
-        }
+        let (mut c, mut rng, mut times) = filled(n, 7);
         let mut now = 0.0;
         for step in 0..200_000 {
             let scale = if step < 100_000 { 1.0 } else { 100.0 };
