@@ -17,6 +17,33 @@ fn config(cases: u32) -> ProptestConfig {
     }
 }
 
+/// |Eq. 3.3 as a residual in χ| at χ_I and at its neighbours χ_I(1 ∓ 1e-9). A root to ~ulp
+/// precision leaves |F| ~ |dF/dχ| χ ε (an absolute bound of 1e-12 μζ* failed at μ = 0.079,
+/// where F = 1.6e-14), so a root is checked against its neighbours, as for Case II.
+fn case_i_residuals(m: &Mechanics, chi_i: f64) -> (f64, f64, f64) {
+    let balance = |x: f64| (x * zeta0_star(m, x) - m.mu * zeta_star(m)).abs();
+    (
+        balance(chi_i),
+        balance(chi_i * (1.0 - 1e-9)),
+        balance(chi_i * (1.0 + 1e-9)),
+    )
+}
+
+/// The case on which the absolute bound once failed, kept as a fixed test.
+#[test]
+fn case_i_root_where_an_absolute_bound_failed() {
+    let m = Mechanics::new(
+        0.9462591241335275,
+        0.9280909326694263,
+        0.07883047673215594,
+        4.431387150818749,
+        Dim::Three,
+    )
+    .unwrap();
+    let (r, lo, hi) = case_i_residuals(&m, chi(&m, Case::I).unwrap());
+    assert!(r <= lo.max(hi), "Case I residual {r} not below neighbours {lo} {hi}");
+}
+
 fn dim() -> impl Strategy<Value = Dim> {
     prop_oneof![Just(Dim::Two), Just(Dim::Three)]
 }
@@ -40,11 +67,7 @@ proptest! {
     fn chi_is_positive_and_finite_and_a_root(m in mechanics()) {
         let chi_i = chi(&m, Case::I).unwrap();
         prop_assert!(chi_i > 0.0 && chi_i.is_finite());
-        // Eq. 3.3 as a residual in χ. A root to ~ulp precision leaves |F| ~ |dF/dχ| χ ε (an
-        // absolute bound of 1e-12 μζ* failed at μ = 0.079, where F = 1.6e-14), so compare with
-        // the neighbours χ(1 ± 1e-9), as for Case II below.
-        let balance = |x: f64| (x * zeta0_star(&m, x) - m.mu * zeta_star(&m)).abs();
-        let (r, lo, hi) = (balance(chi_i), balance(chi_i * (1.0 - 1e-9)), balance(chi_i * (1.0 + 1e-9)));
+        let (r, lo, hi) = case_i_residuals(&m, chi_i);
         prop_assert!(r <= lo.max(hi), "Case I residual {} not below neighbours {} {}", r, lo, hi);
 
         let chi_ii = chi(&m, Case::II).unwrap();
