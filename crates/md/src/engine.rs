@@ -164,12 +164,23 @@ impl Span {
         self
     }
 
-    #[inline]
+    /// How many cells (at most 3, which lets the compiler drop the bounds checks of `cell`).
+    #[inline(always)]
+    fn len(&self) -> usize {
+        usize::from(self.len).min(3)
+    }
+
+    /// The coordinate and image digit of the `a`-th cell.
+    #[inline(always)]
+    fn cell(&self, a: usize) -> (usize, u8) {
+        (self.at[a] as usize, self.image[a])
+    }
+
+    /// The cells in order. The hot loop of `Md::gather` indexes with `len` and `cell`
+    /// instead: this iterator is built on the stack and read back at once, a store-forwarding
+    /// stall (`perf annotate`: 7% of the scan).
     fn cells(&self) -> impl Iterator<Item = (usize, u8)> + '_ {
-        self.at[..usize::from(self.len)]
-            .iter()
-            .map(|&x| x as usize)
-            .zip(self.image)
+        (0..self.len()).map(|a| self.cell(a))
     }
 }
 
@@ -234,8 +245,10 @@ impl Plan {
         }
     }
 
+    #[inline(always)]
     fn at(&self) -> [usize; 3] {
-        self.at.map(usize::from)
+        let [x, y, z] = self.at;
+        [usize::from(x), usize::from(y), usize::from(z)]
     }
 }
 
@@ -637,9 +650,10 @@ impl Md {
     }
 
     /// The 3^d block of cells around the cell at `at`.
-    #[inline]
+    #[inline(always)]
     fn block(&self, at: [usize; 3]) -> [&Span; 3] {
-        [0, 1, 2].map(|k| &self.neighbours[k].around[at[k]])
+        let [x, y, z] = &self.neighbours;
+        [&x.around[at[0]], &y.around[at[1]], &z.around[at[2]]]
     }
 
     /// The layer of the block around the cell at `at` on the `up` side along `axis`: the
@@ -663,10 +677,13 @@ impl Md {
     fn gather(&self, block: [&Span; 3], buf: &mut [Candidate]) -> usize {
         let [xs, ys, zs] = block;
         let mut len = 0;
-        for (z, sz) in zs.cells() {
-            for (y, sy) in ys.cells() {
+        for a in 0..zs.len() {
+            let (z, sz) = zs.cell(a);
+            for b in 0..ys.len() {
+                let (y, sy) = ys.cell(b);
                 let row = (z * self.cells[1] + y) * self.cells[0];
-                for (x, sx) in xs.cells() {
+                for c in 0..xs.len() {
+                    let (x, sx) = xs.cell(c);
                     buf[len] = Candidate {
                         j: self.head[row + x],
                         image: u32::from(sx + sy + sz),
@@ -776,8 +793,10 @@ impl Md {
             let shift = self.images[c.image as usize];
             let pj = &self.p[c.j as usize];
             let dt = self.now - pj.t;
-            let dr = [0, 1, 2].map(|k| pi.r[k] + shift[k] - (pj.r[k] + pj.v[k] * dt));
-            let dv = [0, 1, 2].map(|k| pi.v[k] - pj.v[k]);
+            // Written out: `[0, 1, 2].map(..)` here compiled to a call (callgrind: `try_map`).
+            let dr = |k: usize| pi.r[k] + shift[k] - (pj.r[k] + pj.v[k] * dt);
+            let dr = [dr(0), dr(1), dr(2)];
+            let dv = [pi.v[0] - pj.v[0], pi.v[1] - pj.v[1], pi.v[2] - pj.v[2]];
             (dr, dv, contact[pj.kind as usize])
         };
         let mut kept = 0;
