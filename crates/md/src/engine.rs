@@ -669,10 +669,10 @@ impl Md {
     /// there are, prefetching each as it is found so that their cache misses overlap.
     ///
     /// The lists are walked breadth-first and without branches on what is read: first the
-    /// head of every cell, then the next particle of every particle found, round by round.
-    /// So the loads of one round are independent of each other and overlap, instead of
-    /// waiting each on a mispredicted "is this cell empty" branch. `buf` needs room for every
-    /// particle plus 27 (one pending entry per cell at most): `Md::take_scratch`.
+    /// head of every cell, then the next particle of every particle found, round by round,
+    /// each entry written always and kept only if it is a particle. So the loads of one round
+    /// are independent of each other and overlap, instead of waiting each on a mispredicted
+    /// "is this cell empty" branch. `buf` needs room for every particle plus one.
     #[inline(always)]
     fn gather(&self, block: [&Span; 3], buf: &mut [Candidate]) -> usize {
         let [xs, ys, zs] = block;
@@ -684,46 +684,37 @@ impl Md {
                 let row = (z * self.cells[1] + y) * self.cells[0];
                 for c in 0..xs.len() {
                     let (x, sx) = xs.cell(c);
+                    // Written always, kept only if the cell is not empty: no branch.
+                    let j = self.head[row + x];
                     buf[len] = Candidate {
-                        j: self.head[row + x],
+                        j,
                         image: u32::from(sx + sy + sz),
                     };
-                    len += 1;
+                    len += usize::from(j != NONE);
                 }
             }
         }
-        // Entries before `round` are particles whose successor is already in `buf`.
+        // Round by round, the successors of the particles found in the last round.
         let mut round = 0;
-        loop {
-            // Keep the particles of this round (drop the list ends), without branching.
-            let mut kept = round;
-            for k in round..len {
-                let c = buf[k];
-                buf[kept] = c;
-                kept += usize::from(c.j != NONE);
-            }
-            if kept == round {
-                return kept;
-            }
-            len = kept;
-            for k in round..kept {
+        while round < len {
+            let end = len;
+            for k in round..end {
                 let c = buf[k];
                 prefetch(&self.p[c.j as usize]);
-                buf[len] = Candidate {
-                    j: self.next[c.j as usize],
-                    image: c.image,
-                };
-                len += 1;
+                let j = self.next[c.j as usize];
+                buf[len] = Candidate { j, image: c.image };
+                len += usize::from(j != NONE);
             }
-            round = kept;
+            round = end;
         }
+        len
     }
 
     /// The reused candidate buffer, with the room `gather` needs: every particle once, plus
-    /// one list end per cell of a block (give it back to `scratch` after use).
+    /// the one entry written past the last kept (give it back to `scratch` after use).
     fn take_scratch(&mut self) -> Vec<Candidate> {
         let mut buf = std::mem::take(&mut self.scratch);
-        buf.resize(self.p.len() + 27, Candidate { j: NONE, image: 0 });
+        buf.resize(self.p.len() + 1, Candidate { j: NONE, image: 0 });
         buf
     }
 
