@@ -191,8 +191,8 @@ fn image_code(axis: usize, up: bool) -> u8 {
 
 /// The neighbour cells of every cell coordinate along one axis, computed once: the 3 cells
 /// around it (offsets 0, −1, +1; wrapped around a periodic axis with the shift of the image,
-/// cut at a wall, only the cell itself along an unused axis) and the single cell below and above it (the layer a crossing
-/// adds; empty beyond a wall).
+/// cut at a wall, only the cell itself along an unused axis) and the single cell below and
+/// above it (the layer a crossing adds; empty beyond a wall).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 struct Neighbours {
     around: Vec<Span>,
