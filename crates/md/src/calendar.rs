@@ -2,7 +2,9 @@
 //! per event on average, with lazy deletion.
 //!
 //! Time is cut into buckets of width w. Events of the current bucket (and any earlier, which
-//! can follow a global event such as a kick) sit in a small binary heap, `soon`; the events of
+//! can follow a global event such as a kick) sit in `soon`, sorted when the bucket becomes
+//! current (latest first, so the earliest is popped from the end without a branch on the
+//! times; a binary heap there cost about a mispredicted branch per level and pop); the events of
 //! the next `fill.len()` buckets sit unsorted in their bucket, and later ones in `later`,
 //! which is sorted into the buckets once per turn of the calendar (a "year"). When `soon` runs
 //! empty, the next bucket becomes `soon`. A particle's new event does not remove its old one:
@@ -13,7 +15,7 @@
 //! delay of the events present, then again at the start of each year from the entries the
 //! buckets held during the last one (the event rate changes as a gas heats or cools). With
 //! one event per particle, a heap costs a sift of log N levels per event, each a cache miss at
-//! large N; here an event costs a push into one bucket and a pop from a heap of ~`PER_BUCKET`.
+//! large N; here an event costs a push into one bucket and its share of sorting ~`PER_BUCKET`.
 
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -44,6 +46,14 @@ impl Entry {
         particle: 0,
         stamp: 0,
     };
+
+    /// The order of events: by time, and at equal times (a pair predicted together) the lower
+    /// particle first, whatever the order the entries came in.
+    fn order(&self, other: &Entry) -> std::cmp::Ordering {
+        self.time
+            .total_cmp(&other.time)
+            .then(self.particle.cmp(&other.particle))
+    }
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -52,7 +62,8 @@ pub struct EventCalendar {
     width: f64,
     /// Absolute number of the current bucket, [current·w, (current+1)·w).
     current: u64,
-    /// Entries of the current bucket and earlier: a binary min-heap by time.
+    /// Entries of the current bucket and earlier, in `Entry::order` from the latest to the
+    /// earliest (the next event is the last).
     soon: Vec<Entry>,
     /// Bucket b, for current < b < current + count (count = `fill.len()`, a power of two),
     /// holds `fill[b mod count]` entries from `slots[(b mod count) · CAP]` on. One flat
@@ -113,11 +124,12 @@ impl EventCalendar {
     #[inline]
     pub fn min(&mut self) -> (usize, f64) {
         loop {
-            if let Some(top) = self.soon.first() {
+            if let Some(top) = self.soon.last() {
                 if self.valid(top) {
                     return (top.particle as usize, top.time);
                 }
-                self.pop();
+                self.soon.pop();
+                self.len -= 1;
             } else if self.len == 0 {
                 return (0, f64::INFINITY);
             } else if self.width == 0.0 {
@@ -131,12 +143,8 @@ impl EventCalendar {
     /// A particle with one of the next events after the first (a hint for prefetching).
     #[inline]
     pub fn runner_up(&self) -> Option<usize> {
-        let next = match (self.soon.get(1), self.soon.get(2)) {
-            (Some(a), Some(b)) if b.time < a.time => b,
-            (Some(a), _) => a,
-            _ => return None,
-        };
-        Some(next.particle as usize)
+        let n = self.soon.len();
+        (n >= 2).then(|| self.soon[n - 2].particle as usize)
     }
 
     #[inline]
@@ -189,7 +197,7 @@ impl EventCalendar {
         self.soon
             .extend(entries.filter(|e| stamp[e.particle as usize] == e.stamp));
         self.len += self.soon.len();
-        self.heapify();
+        self.soon.sort_unstable_by(|a, b| b.order(a));
         if self.current.is_multiple_of(len) {
             let per_bucket = self.drained as f64 / self.passed as f64;
             if !(0.5 * PER_BUCKET..=2.0 * PER_BUCKET).contains(&per_bucket) {
@@ -246,56 +254,10 @@ impl EventCalendar {
         }
     }
 
+    /// Put `e` into its place in `soon`.
     fn push_soon(&mut self, e: Entry) {
-        let mut k = self.soon.len();
-        self.soon.push(e);
-        while k > 0 {
-            let parent = (k - 1) / 2;
-            if self.soon[parent].time <= e.time {
-                break;
-            }
-            self.soon[k] = self.soon[parent];
-            k = parent;
-        }
-        self.soon[k] = e;
-    }
-
-    /// Remove the root of `soon`.
-    fn pop(&mut self) {
-        self.len -= 1;
-        let last = self.soon.pop().expect("pop from an empty heap");
-        if !self.soon.is_empty() {
-            self.sift_down(0, last);
-        }
-    }
-
-    fn sift_down(&mut self, mut k: usize, e: Entry) {
-        let n = self.soon.len();
-        loop {
-            let left = 2 * k + 1;
-            if left >= n {
-                break;
-            }
-            let right = left + 1;
-            let child = if right < n && self.soon[right].time < self.soon[left].time {
-                right
-            } else {
-                left
-            };
-            if self.soon[child].time >= e.time {
-                break;
-            }
-            self.soon[k] = self.soon[child];
-            k = child;
-        }
-        self.soon[k] = e;
-    }
-
-    fn heapify(&mut self) {
-        for k in (0..self.soon.len() / 2).rev() {
-            let e = self.soon[k];
-            self.sift_down(k, e);
-        }
+        let k = self.soon.partition_point(|x| x.order(&e).is_gt());
+        self.soon.insert(k, e);
     }
 }
 
@@ -358,6 +320,28 @@ mod tests {
         }
         assert_eq!(order, vec![0.5, 3.0, 4.0, 5.0, 8.0, 10.0]);
         assert_eq!(c.min().1, f64::INFINITY);
+    }
+
+    /// Equal times (the two particles of a pair predicted together) come out lower particle
+    /// first, whichever was scheduled first, both from a bucket and when added to the
+    /// current one.
+    #[test]
+    fn breaks_ties_by_particle() {
+        let mut c = EventCalendar::new(8);
+        for (i, t) in [(5, 2.0), (1, 2.0), (7, 1.0), (3, 2.0), (0, 9.0)] {
+            c.update(i, t);
+        }
+        assert_eq!(c.min(), (7, 1.0));
+        c.update(6, 1.0);
+        c.update(2, 1.0);
+        let order: Vec<usize> = (0..7)
+            .map(|_| {
+                let (i, _) = c.min();
+                c.update(i, f64::INFINITY);
+                i
+            })
+            .collect();
+        assert_eq!(order, vec![2, 6, 7, 1, 3, 5, 0]);
     }
 
     #[test]
