@@ -16,6 +16,8 @@
 //! buckets held during the last one (the event rate changes as a gas heats or cools). With
 //! one event per particle, a heap costs a sift of log N levels per event, each a cache miss at
 //! large N; here an event costs a push into one bucket and its share of sorting ~`PER_BUCKET`.
+//! Beyond a few MiB of buckets (N above ~3·10^4) the pushes are non-temporal stores, so that
+//! they do not push the cell lists out of the core's cache.
 
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -33,6 +35,7 @@ const BUCKETS_PER_PARTICLE: f64 = 2.0 / PER_BUCKET;
 
 /// One scheduled event: time, particle and the particle's update stamp when it was scheduled.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[repr(C)]
 struct Entry {
     time: f64,
     particle: u32,
@@ -56,6 +59,35 @@ impl Entry {
     }
 }
 
+/// Buckets of more bytes than this are written past the caches (`store_streaming`): beyond
+/// a core's second-level cache (1-2 MiB), where writing them through it only pushes out the
+/// cell lists and particles the next events read. `granseg bench md`, phi = 0.0071, alone in
+/// turn: 1.13x at N = 10^5 (12 MiB of buckets), but 0.94x at N = 10^4 (1.5 MiB) had they been
+/// streamed.
+const STREAM_ABOVE: usize = 4 << 20;
+
+/// `*slot = e`, with a non-temporal store (a bucket's slot is read again only a turn of the
+/// calendar later). The core's own later loads see it like any store; other cores only after
+/// `EventCalendar::settle`.
+#[inline(always)]
+fn store_streaming(slot: &mut Entry, e: Entry) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::_mm_stream_si64;
+        let ptr = (slot as *mut Entry).cast::<i64>();
+        let high = (u64::from(e.stamp) << 32 | u64::from(e.particle)) as i64;
+        // SAFETY: `slot` is a valid, aligned Entry of 16 bytes (an f64, then two u32).
+        unsafe {
+            _mm_stream_si64(ptr, e.time.to_bits() as i64);
+            _mm_stream_si64(ptr.add(1), high);
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        *slot = e;
+    }
+}
+
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct EventCalendar {
     /// Bucket width; 0 until the first layout.
@@ -72,6 +104,8 @@ pub struct EventCalendar {
     /// header, a cache miss at large N.
     slots: Vec<Entry>,
     fill: Vec<u32>,
+    /// Whether `slots` is written past the caches (`STREAM_ABOVE`).
+    streaming: bool,
     /// The entries of full buckets beyond `CAP` (3× the mean: rare), by bucket number; so a
     /// width far too large (all events in a few buckets) costs time, not memory: `slots` stays
     /// at `count · CAP` entries (6 per particle, 96 bytes).
@@ -97,12 +131,23 @@ impl EventCalendar {
             soon: Vec::new(),
             slots: vec![Entry::NONE; count * CAP],
             fill: vec![0; count],
+            streaming: count * CAP * std::mem::size_of::<Entry>() > STREAM_ABOVE,
             spill: BTreeMap::new(),
             later: Vec::new(),
             stamp: vec![0; n],
             len: 0,
             drained: 0,
             passed: 0,
+        }
+    }
+
+    /// Make the streamed stores (`store_streaming`) visible to every core: call before the
+    /// calendar may move to another thread.
+    pub fn settle(&self) {
+        #[cfg(target_arch = "x86_64")]
+        if self.streaming {
+            // SAFETY: SFENCE only orders this core's stores.
+            unsafe { std::arch::x86_64::_mm_sfence() }
         }
     }
 
@@ -172,7 +217,12 @@ impl EventCalendar {
             if self.fill[k] as usize == CAP {
                 self.spill.entry(b).or_default().push(e);
             } else {
-                self.slots[k * CAP + self.fill[k] as usize] = e;
+                let slot = &mut self.slots[k * CAP + self.fill[k] as usize];
+                if self.streaming {
+                    store_streaming(slot, e);
+                } else {
+                    *slot = e;
+                }
                 self.fill[k] += 1;
             }
         } else {
@@ -364,11 +414,19 @@ mod tests {
     /// partner), for many years of the calendar, with the event rate falling a hundredfold
     /// after a third and rising back after two thirds (the width must follow, and the buckets
     /// overflow until it does) and, at times, every particle rescheduled from a time before
-    /// the current bucket (as a kick does).
+    /// the current bucket (as a kick does). With the buckets written through the caches and
+    /// past them (`streaming`, as for large N).
     #[test]
     fn follows_an_event_loop_through_rate_changes() {
+        for streaming in [false, true] {
+            follow_an_event_loop(streaming);
+        }
+    }
+
+    fn follow_an_event_loop(streaming: bool) {
         let n = 500;
         let (mut c, mut rng, mut times) = filled(n, 7);
+        c.streaming = streaming;
         let mut now = 0.0;
         let mut spilt = 0;
         for step in 0..200_000 {

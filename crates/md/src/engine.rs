@@ -1044,6 +1044,8 @@ impl Md {
         if let Some(b) = block {
             b.time += (self.now - start) / self.setup.mean_free_path;
         }
+        // The replica may go on in another thread.
+        self.calendar.settle();
     }
 
     fn collide(&mut self, i: usize, j: usize, block: &mut Option<&mut Block>) {
