@@ -142,7 +142,8 @@ impl EventCalendar {
     }
 
     /// Make the streamed stores (`store_streaming`) visible to every core: call before the
-    /// calendar may move to another thread.
+    /// calendar may move to another thread (the engine does at the end of each public method
+    /// that schedules events).
     pub fn settle(&self) {
         #[cfg(target_arch = "x86_64")]
         if self.streaming {
@@ -185,7 +186,8 @@ impl EventCalendar {
         }
     }
 
-    /// A particle with one of the next events after the first (a hint for prefetching).
+    /// The particle of the second event of the current bucket, if still valid the next one
+    /// after the first (a hint for prefetching).
     #[inline]
     pub fn runner_up(&self) -> Option<usize> {
         let n = self.soon.len();

@@ -458,6 +458,7 @@ impl Md {
         md.half_image = md.image.map(|l| 0.5 * l);
         md.place()?;
         md.predict_all();
+        md.calendar.settle();
         Ok(md)
     }
 
@@ -1044,7 +1045,7 @@ impl Md {
         if let Some(b) = block {
             b.time += (self.now - start) / self.setup.mean_free_path;
         }
-        // The replica may go on in another thread.
+        // The replica may go on in another thread (as after `new` and `rescale`).
         self.calendar.settle();
     }
 
@@ -1362,6 +1363,7 @@ impl Md {
         for i in 0..self.p.len() {
             self.predict(i);
         }
+        self.calendar.settle();
     }
 
     /// Move the walls along x.
