@@ -186,8 +186,8 @@ impl EventCalendar {
         }
     }
 
-    /// The particle of the second event of the current bucket, if still valid the next one
-    /// after the first (a hint for prefetching).
+    /// The particle of the second entry of the current bucket: the event after the next one,
+    /// unless that entry is stale (a hint for prefetching).
     #[inline]
     pub fn runner_up(&self) -> Option<usize> {
         let n = self.soon.len();
