@@ -1045,7 +1045,7 @@ impl Md {
         if let Some(b) = block {
             b.time += (self.now - start) / self.setup.mean_free_path;
         }
-        // The replica may go on in another thread (as after `new` and `rescale`).
+        // The replica may go on in another thread (as after `new`).
         self.calendar.settle();
     }
 
@@ -1346,24 +1346,6 @@ impl Md {
             }
         }
         self.cell_coords(r)
-    }
-
-    /// Scale all velocities by `factor` (then every prediction again).
-    pub fn rescale(&mut self, factor: f64) {
-        for i in 0..self.p.len() {
-            let mut none = None;
-            self.sync(i, &mut none);
-        }
-        for i in 0..self.p.len() {
-            for k in 0..3 {
-                self.p[i].v[k] *= factor;
-            }
-            self.count[i] = self.count[i].wrapping_add(1);
-        }
-        for i in 0..self.p.len() {
-            self.predict(i);
-        }
-        self.calendar.settle();
     }
 
     /// Move the walls along x.
