@@ -98,10 +98,14 @@ omega = 1.0\n[geometry]\nh = 10.0\nt_ratio = 3.0\n[run]\nparticles = 2000\nwarmu
         assert result.summary[key] == summary[key], key
     assert result.chi == summary["chi"] and result.lambda_ == summary["lambda"]
     assert result.profiles["T"].shape == result.profiles["n0"].shape == (40,)
-    # The same from the TOML file and from keyword arguments with dotted keys.
+    # The same from the TOML file and from keyword arguments with dotted keys: a dotted key
+    # replaces its one setting (the others kept), and the run follows it.
     assert granseg.Simulation.from_toml(str(toml)).run().chi == result.chi
-    kw = granseg.Simulation(TINY, **{"gas.alpha": 0.9}).run()
-    assert kw.lambda_ == result.lambda_
+    heavier = granseg.Simulation(TINY, **{"impurity.mu": 3.0})
+    assert heavier.settings["impurity"] == {"alpha0": 0.9, "mu": 3.0, "omega": 1.0}
+    assert heavier.run().chi != result.chi
+    kw = granseg.Simulation({**TINY, "impurity": {"alpha0": 0.9, "mu": 3.0, "omega": 1.0}}, **{"impurity.mu": 2.0})
+    assert kw.run().lambda_ == result.lambda_
 
 
 def test_bad_settings_and_stopping():

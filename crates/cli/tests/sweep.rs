@@ -146,21 +146,29 @@ fn a_killed_sweep_resumes_to_the_same_numbers() {
         .spawn()
         .unwrap();
     let points = killed.join("points");
-    let started = std::time::Instant::now();
-    loop {
-        let finished = std::fs::read_dir(&points)
+    let finished = || {
+        std::fs::read_dir(&points)
             .map(|d| {
                 d.filter(|e| !e.as_ref().unwrap().file_name().to_string_lossy().starts_with('.'))
                     .count()
             })
-            .unwrap_or(0);
-        if finished >= 1 || started.elapsed().as_secs() > 60 || child.try_wait().unwrap().is_some() {
-            break;
-        }
+            .unwrap_or(0)
+    };
+    let started = std::time::Instant::now();
+    while finished() == 0 && started.elapsed().as_secs() < 60 && child.try_wait().unwrap().is_none() {
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
+    let running = child.try_wait().unwrap().is_none();
     let _ = child.kill();
     let _ = child.wait();
+    // The resume must have had something to reuse and something left to do: the kill came
+    // while the sweep ran, after its first point and before its last (of 4).
+    let done = finished();
+    assert!(running, "the sweep had ended before it was killed");
+    assert!(
+        (1..4).contains(&done),
+        "{done} of 4 points were written before the kill"
+    );
     sweep(&input, &killed, &["--jobs", "1"]);
     assert_eq!(results(&killed), results(&whole), "killed and resumed = uninterrupted");
     std::fs::remove_dir_all(&dir).unwrap();

@@ -56,14 +56,18 @@ fn elastic_box_conserves_energy_and_momentum_without_overlaps() {
     assert!(md.smallest_gap() > -1e-9, "overlap {}", md.smallest_gap());
 }
 
-/// Z = P/(nT) from the collision virial, and the kurtosis of the velocities.
-fn equation_of_state(phi: f64) -> (f64, f64, f64) {
+/// Z = P/(nT) from the collision virial and the kurtosis ⟨v⁴⟩/⟨v²⟩² of the velocities, each
+/// as (mean, standard error) over 10 windows of 4 collisions per particle, after 30 that
+/// forget the random placement (after 10 and one window of 40, two seeds of four came out
+/// 0.65% above the accurate equation of state at φ = 0.3). The windows' error is realistic:
+/// over 8 seeds at φ = 0.3 (30 + 10 × 8 and 10 + 10 × 4 collisions per particle) the means
+/// spread by 0.13% and 0.19% about the accurate equation of state, the windows gave 0.12-0.22%.
+fn equation_of_state(phi: f64) -> ((f64, f64), (f64, f64)) {
     let n = 4000;
     let mut md = periodic(n, phi, 1.0, 2);
-    run_collisions(&mut md, n, 10.0);
+    run_collisions(&mut md, n, 30.0);
     let (energy, _) = md.energy_momentum();
     let t = 2.0 * energy / (3.0 * n as f64);
-    let (w0, t0) = (md.virial(), md.time());
     let mut zs = Vec::new();
     let mut kurtosis = Vec::new();
     for _ in 0..10 {
@@ -77,28 +81,38 @@ fn equation_of_state(phi: f64) -> (f64, f64, f64) {
         });
         kurtosis.push((s4 / n as f64) / (s2 / n as f64).powi(2));
     }
-    let z = 1.0 + (md.virial() - w0) / (3.0 * n as f64 * t * (md.time() - t0));
     let mean = |x: &[f64]| x.iter().sum::<f64>() / x.len() as f64;
     let err = |x: &[f64]| {
         let m = mean(x);
         (x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / ((x.len() - 1) * x.len()) as f64).sqrt()
     };
-    let _ = err(&zs);
-    (z, mean(&kurtosis), err(&kurtosis))
+    ((mean(&zs), err(&zs)), (mean(&kurtosis), err(&kurtosis)))
 }
 
 #[test]
 fn carnahan_starling_and_maxwellian_equilibrium() {
     for phi in [0.1, 0.3] {
-        let (z, kurtosis, kurtosis_err) = equation_of_state(phi);
-        let cs = (1.0 + phi + phi * phi - phi * phi * phi) / (1.0 - phi).powi(3);
+        let ((z, z_err), (kurtosis, kurtosis_err)) = equation_of_state(phi);
+        let cs = (1.0 + phi + phi * phi - phi.powi(3)) / (1.0 - phi).powi(3);
+        // Kolafa's correction of Carnahan–Starling, Z = (1 + φ + φ² − ⅔φ³(1 + φ))/(1 − φ)³
+        // (in Boublík & Nezbeda, Collect. Czech. Chem. Commun. 51, 2301 (1986)): the exact
+        // virial series to B10 gives the same at φ = 0.3 to 1e-4 relative. Carnahan–Starling is
+        // below it by 0.02% at φ = 0.1 and 0.26% at φ = 0.3. Z must agree with it within 3
+        // standard errors, and so (3σ ≈ 0.2% and 0.5%) with Carnahan–Starling within the 1%
+        // the issue asks.
+        let accurate = (1.0 + phi + phi * phi - 2.0 / 3.0 * (phi.powi(3) + phi.powi(4))) / (1.0 - phi).powi(3);
+        assert!(
+            (z - accurate).abs() < 3.0 * z_err,
+            "φ = {phi}: Z = {z} ± {z_err}, accurate equation of state {accurate}"
+        );
         assert!(
             (z / cs - 1.0).abs() < 0.01,
             "φ = {phi}: Z = {z}, Carnahan–Starling {cs}"
         );
-        // ⟨v⁴⟩/⟨v²⟩² = 5/3 for a 3D Maxwellian; 3 standard errors of the 10 snapshots.
+        // ⟨v⁴⟩/⟨v²⟩² = 5/3 for a 3D Maxwellian; 3 standard errors (~0.015). At fixed energy the
+        // N = 4000 particles expect 5/3·3N/(3N + 2), 3e-4 lower: negligible.
         assert!(
-            (kurtosis - 5.0 / 3.0).abs() < 3.0 * kurtosis_err + 1e-3,
+            (kurtosis - 5.0 / 3.0).abs() < 3.0 * kurtosis_err,
             "φ = {phi}: kurtosis {kurtosis} ± {kurtosis_err}"
         );
     }

@@ -17,16 +17,18 @@ fn config(cases: u32) -> ProptestConfig {
     }
 }
 
-/// |Eq. 3.3 as a residual in χ| at χ_I and at its neighbours χ_I(1 ∓ 1e-9). A root to ~ulp
-/// precision leaves |F| ~ |dF/dχ| χ ε (an absolute bound of 1e-12 μζ* failed at μ = 0.079,
-/// where F = 1.6e-14), so a root is checked against its neighbours, as for Case II.
-fn case_i_residuals(m: &Mechanics, chi_i: f64) -> (f64, f64, f64) {
-    let balance = |x: f64| (x * zeta0_star(m, x) - m.mu * zeta_star(m)).abs();
-    (
-        balance(chi_i),
-        balance(chi_i * (1.0 - 1e-9)),
-        balance(chi_i * (1.0 + 1e-9)),
-    )
+/// Eq. 3.3 as a residual in χ, F(χ) = χ ζ0*(χ) − μ ζ*, at χ_I(1 − 1e-9) and χ_I(1 + 1e-9).
+fn case_i_neighbours(m: &Mechanics, chi_i: f64) -> (f64, f64) {
+    let balance = |x: f64| x * zeta0_star(m, x) - m.mu * zeta_star(m);
+    (balance(chi_i * (1.0 - 1e-9)), balance(chi_i * (1.0 + 1e-9)))
+}
+
+/// A root to ~ulp precision leaves |F| ~ |dF/dχ| χ ε, too small for an absolute bound (one of
+/// 1e-12 μζ* failed at μ = 0.079, where F = 1.6e-14); but F changes sign within a relative
+/// 1e-9 of a simple root: its neighbours there differ by ~|dF/dχ| χ 2e-9, far above the
+/// rounding of F.
+fn brackets_a_root((lo, hi): (f64, f64)) -> bool {
+    lo * hi <= 0.0
 }
 
 /// The case on which the absolute bound once failed, kept as a fixed test.
@@ -40,8 +42,11 @@ fn case_i_root_where_an_absolute_bound_failed() {
         Dim::Three,
     )
     .unwrap();
-    let (r, lo, hi) = case_i_residuals(&m, chi(&m, Case::I).unwrap());
-    assert!(r <= lo.max(hi), "Case I residual {r} not below neighbours {lo} {hi}");
+    let around = case_i_neighbours(&m, chi(&m, Case::I).unwrap());
+    assert!(
+        brackets_a_root(around),
+        "Case I residual does not change sign: {around:?}"
+    );
 }
 
 fn dim() -> impl Strategy<Value = Dim> {
@@ -67,18 +72,17 @@ proptest! {
     fn chi_is_positive_and_finite_and_a_root(m in mechanics()) {
         let chi_i = chi(&m, Case::I).unwrap();
         prop_assert!(chi_i > 0.0 && chi_i.is_finite());
-        let (r, lo, hi) = case_i_residuals(&m, chi_i);
-        prop_assert!(r <= lo.max(hi), "Case I residual {} not below neighbours {} {}", r, lo, hi);
+        let around = case_i_neighbours(&m, chi_i);
+        prop_assert!(brackets_a_root(around), "Case I residual does not change sign: {:?}", around);
 
         let chi_ii = chi(&m, Case::II).unwrap();
         prop_assert!(chi_ii > 0.0 && chi_ii.is_finite());
         let gas = GasShear::new(&m);
-        // The residual is smooth in χ: a root to ~ulp precision makes it vanish to
-        // ~|dF/dχ| χ ε; compare with the neighbours χ(1 ± 1e-9).
-        let r = chi_ii_residual(&m, &gas, chi_ii).abs();
-        let lo = chi_ii_residual(&m, &gas, chi_ii * (1.0 - 1e-9)).abs();
-        let hi = chi_ii_residual(&m, &gas, chi_ii * (1.0 + 1e-9)).abs();
-        prop_assert!(r <= lo.max(hi), "residual {} not below neighbours {} {}", r, lo, hi);
+        let around = (
+            chi_ii_residual(&m, &gas, chi_ii * (1.0 - 1e-9)),
+            chi_ii_residual(&m, &gas, chi_ii * (1.0 + 1e-9)),
+        );
+        prop_assert!(brackets_a_root(around), "Case II residual does not change sign: {:?}", around);
     }
 
     #[test]
