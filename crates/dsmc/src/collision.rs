@@ -149,10 +149,11 @@ mod tests {
 
     #[test]
     fn impact_directions_have_density_proportional_to_cosine() {
-        // ⟨(σ̂·ĝ)²⟩ over density ∝ cos θ on the hemisphere: d = 3: 1/2; d = 2: 2/3.
-        // With 2e5 draws the standard error is below 1e-3; the tolerance is 5e-3.
+        // ⟨(σ̂·ĝ)²⟩ over density ∝ cos θ on the hemisphere: d = 3: 1/2 (⟨cos⁴θ⟩ = 1/3, so a
+        // variance of 1/12); d = 2: 2/3 (⟨cos⁴θ⟩ = 8/15, variance 4/45). Tolerance: 4 standard
+        // errors of the mean of the 2e5 draws (~6.5e-4).
         let mut rng = stream(11, 0);
-        for (dim, expected) in [(Dim::Three, 0.5), (Dim::Two, 2.0 / 3.0)] {
+        for (dim, expected, variance) in [(Dim::Three, 0.5, 1.0 / 12.0), (Dim::Two, 2.0 / 3.0, 4.0 / 45.0)] {
             let g = [0.3, -1.2, if dim == Dim::Three { 0.4 } else { 0.0 }];
             let g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
             let n = 200_000;
@@ -163,7 +164,11 @@ mod tests {
                 })
                 .sum::<f64>()
                 / n as f64;
-            assert!((mean - expected).abs() < 5e-3, "d = {dim}: {mean}");
+            let tolerance = 4.0 * (variance / n as f64).sqrt();
+            assert!(
+                (mean - expected).abs() < tolerance,
+                "d = {dim}: {mean}, tolerance {tolerance}"
+            );
         }
     }
 }

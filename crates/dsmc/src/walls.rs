@@ -37,7 +37,9 @@ mod tests {
     #[test]
     fn emitted_flux_carries_the_wall_temperature() {
         // For a flux-weighted Maxwellian: ⟨v_y²⟩ = 2T/m and ⟨v_x⟩ = U, ⟨(v_x − U)²⟩ = T/m.
-        // 4e5 draws: standard errors ~ 2e-3 relative; tolerance 1e-2.
+        // Tolerances: 4 standard errors of the means of the 4e5 draws. v_y² (Rayleigh: ⟨v_y⁴⟩ =
+        // 8(T/m)²) and (v_x − U)² (Gaussian) have relative standard deviations 1 and √2; v_x
+        // has √(T/m).
         let wall = Wall {
             temperature: 5.0,
             speed: 1.5,
@@ -53,8 +55,9 @@ mod tests {
             vx2 += (v[0] - 1.5) * (v[0] - 1.5);
         }
         let n = n as f64;
-        assert!((vy2 / n / (2.0 * 5.0 / 2.0) - 1.0).abs() < 1e-2);
-        assert!((vx / n - 1.5).abs() < 1e-2);
-        assert!((vx2 / n / (5.0 / 2.0) - 1.0).abs() < 1e-2);
+        let error = |sd: f64| 4.0 * sd / n.sqrt();
+        assert!((vy2 / n / (2.0 * 5.0 / 2.0) - 1.0).abs() < error(1.0));
+        assert!((vx / n - 1.5).abs() < error((5.0f64 / 2.0).sqrt()));
+        assert!((vx2 / n / (5.0 / 2.0) - 1.0).abs() < error(2f64.sqrt()));
     }
 }
