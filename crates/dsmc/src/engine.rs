@@ -271,8 +271,12 @@ impl Dsmc {
         (self.top.speed, self.bottom.speed)
     }
 
-    /// Move the walls along x.
+    /// Move the walls along x (panics on a speed that is not finite).
     pub fn set_wall_speeds(&mut self, u_plus: f64, u_minus: f64) {
+        assert!(
+            u_plus.is_finite() && u_minus.is_finite(),
+            "wall speeds must be finite: U+ = {u_plus}, U- = {u_minus}"
+        );
         self.top.speed = u_plus;
         self.bottom.speed = u_minus;
     }

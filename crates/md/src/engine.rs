@@ -1348,8 +1348,13 @@ impl Md {
         self.cell_coords(r)
     }
 
-    /// Move the walls along x.
+    /// Move the walls along x. Panics on a speed that is not finite: a particle leaving the
+    /// wall would carry it and cross cells without end at one instant.
     pub fn set_wall_speeds(&mut self, u_plus: f64, u_minus: f64) {
+        assert!(
+            u_plus.is_finite() && u_minus.is_finite(),
+            "wall speeds must be finite: U+ = {u_plus}, U- = {u_minus}"
+        );
         if let Boundary::Walls { bottom, top } = &mut self.setup.boundary {
             top.speed = u_plus;
             bottom.speed = u_minus;

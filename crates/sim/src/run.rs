@@ -108,6 +108,7 @@ impl Driver<'_> {
         let mut used = 0.3;
         let mut difference = initial;
         let mut rounds = Vec::new();
+        let mut converged = false;
         while used < 0.95 && warmup > 0.0 {
             self.advance(0.04 * warmup);
             let sub: Vec<Block> = (0..3).map(|_| merge(&self.sample(0.02 * warmup))).collect();
@@ -140,15 +141,37 @@ impl Driver<'_> {
             ));
             let gap = (balance.heating - balance.cooling).abs();
             if gap <= 2.0 * error && gap <= 0.005 * balance.cooling {
+                converged = true;
                 break;
             }
-            difference *= (balance.cooling / balance.heating).powf(0.75).clamp(0.8, 1.25);
+            difference *= speed_factor(&balance);
             self.set_difference(difference);
+        }
+        if !converged {
+            if let Some(last) = rounds.last() {
+                observer.message(&format!(
+                    "warning: the wall speed did not converge in {} rounds (imbalance {:+.3}% at U+ - U- = {:.4}); a longer run.warmup gives it more",
+                    rounds.len(),
+                    100.0 * last.balance.imbalance(),
+                    last.difference
+                ));
+            }
         }
         if used < 1.0 {
             self.advance((1.0 - used) * warmup);
         }
         rounds
+    }
+}
+
+/// The factor for U+ − U− after a calibration round: (C/H)^{3/4}, within [0.8, 1.25] per round.
+/// A bulk heating that is not positive (noise in a small or barely sheared system) asks for
+/// the largest speed-up; the ratio alone would be negative and its power NaN.
+fn speed_factor(balance: &EnergyBalance) -> f64 {
+    if balance.heating > 0.0 {
+        (balance.cooling / balance.heating).max(0.0).powf(0.75).clamp(0.8, 1.25)
+    } else {
+        1.25
     }
 }
 
@@ -382,4 +405,24 @@ fn summary(
         summary["particle_steps_per_second"] = Value::Null;
     }
     summary
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The wall-speed factor follows (C/H)^{3/4} within a round's limits, and a bulk heating
+    /// measured at or below zero (it was −6.6e-2 in a 1000-particle MD run, whose NaN speed then
+    /// hung the run) speeds the walls up as much as a round may.
+    #[test]
+    fn speed_factor_is_finite_whatever_the_heating() {
+        let factor = |heating, cooling| speed_factor(&EnergyBalance { heating, cooling });
+        assert_eq!(factor(1.0, 1.0), 1.0);
+        assert!((factor(1.0, 1.2) - 1.2f64.powf(0.75)).abs() < 1e-15);
+        assert_eq!(factor(1.0, 10.0), 1.25);
+        assert_eq!(factor(10.0, 1.0), 0.8);
+        assert_eq!(factor(-6.6e-2, 5.6), 1.25);
+        assert_eq!(factor(0.0, 5.6), 1.25);
+        assert_eq!(factor(1.0, -1.0), 0.8);
+    }
 }
