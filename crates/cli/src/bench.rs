@@ -24,21 +24,23 @@ pub enum BenchCommand {
 }
 
 #[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
 pub struct MdBenchArgs {
     /// Packing fractions (a list measures several).
     #[arg(long, default_value = "0.0071", value_delimiter = ',')]
     pub phi: Vec<f64>,
-    /// Particles; a list (10000,100000,1000000) measures the growth of the cost with N.
+    /// Particles, each in [100, 100000000]; a list (10000,100000,1000000) measures the growth
+    /// of the cost with N.
     #[arg(long, default_value = "100000", value_delimiter = ',')]
     pub particles: Vec<u64>,
-    /// Minimum timed seconds per point.
+    /// Minimum timed seconds per point, in (0, 86400].
     #[arg(long, default_value_t = 3.0)]
     pub seconds: f64,
-    /// Measure exactly this many collisions per point instead of a time (for profilers and
-    /// instruction counters: the same work whatever the machine's speed).
+    /// Measure exactly this many collisions per point (at least 1) instead of a time (for
+    /// profilers and instruction counters: the same work whatever the machine's speed).
     #[arg(long)]
     pub collisions: Option<u64>,
-    /// Mean particles per cell (the engine's default, md.cell_occupancy).
+    /// Mean particles per cell, in [0.01, 100] (the engine's default, md.cell_occupancy).
     #[arg(long, default_value_t = granseg_core::params::DEFAULT_CELL_OCCUPANCY)]
     pub cell_occupancy: f64,
     /// Output format (table or json).
@@ -47,11 +49,12 @@ pub struct MdBenchArgs {
 }
 
 #[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
 pub struct DsmcBenchArgs {
     /// Gas particles; a list (10000,100000,1000000) measures the growth of the cost with N.
     #[arg(long, default_value = "100000", value_delimiter = ',')]
     pub particles: Vec<u64>,
-    /// Minimum timed seconds per size.
+    /// Minimum timed seconds per size, in (0, 86400].
     #[arg(long, default_value_t = 2.0)]
     pub seconds: f64,
     /// Output format (table or json).
@@ -218,6 +221,10 @@ fn reference_workload(particles: u64) -> Result<granseg_core::Parameters> {
 }
 
 fn dsmc(args: &DsmcBenchArgs) -> Result<()> {
+    check_seconds(args.seconds)?;
+    for &n in &args.particles {
+        reference_workload(n)?;
+    }
     let mut rows = Vec::new();
     for &n in &args.particles {
         let params = reference_workload(n)?;
@@ -285,13 +292,50 @@ fn emit(t: &Table, format: Format, command: &str) -> Result<()> {
     Ok(())
 }
 
+/// `--seconds` within (0, 86400]: a day at most, and NaN or ∞ refused (the timing loop would
+/// never end).
+fn check_seconds(seconds: f64) -> Result<()> {
+    if seconds > 0.0 && seconds <= 86400.0 {
+        Ok(())
+    } else {
+        Err(usage(format!(
+            "--seconds = {seconds} is outside the allowed range (0, 86400]"
+        )))
+    }
+}
+
+fn usage(message: String) -> anyhow::Error {
+    crate::UsageError(message).into()
+}
+
+/// Every argument of `bench md` checked before the first point runs.
+fn check_md(args: &MdBenchArgs) -> Result<()> {
+    check_seconds(args.seconds)?;
+    if let Some(&phi) = args.phi.iter().find(|&&phi| !(phi > 0.0 && phi <= 0.45)) {
+        return Err(usage(format!("--phi = {phi} is outside the allowed range (0, 0.45]")));
+    }
+    if let Some(&n) = args.particles.iter().find(|&&n| !(100..=100_000_000).contains(&n)) {
+        return Err(usage(format!(
+            "--particles = {n} is outside the allowed range [100, 100000000]"
+        )));
+    }
+    if args.collisions == Some(0) {
+        return Err(usage("--collisions = 0 is outside the allowed range [1, inf)".into()));
+    }
+    let occupancy = args.cell_occupancy;
+    if !(0.01..=100.0).contains(&occupancy) {
+        return Err(usage(format!(
+            "--cell-occupancy = {occupancy} is outside the allowed range [0.01, 100]"
+        )));
+    }
+    Ok(())
+}
+
 fn md(args: &MdBenchArgs) -> Result<()> {
     use granseg_md::{Boundary, Md, MdSetup};
+    check_md(args)?;
     let mut rows = Vec::new();
     for &phi in &args.phi {
-        if !(phi > 0.0 && phi <= 0.45) {
-            return Err(crate::UsageError(format!("--phi = {phi} is outside the allowed range (0, 0.45]")).into());
-        }
         for &n in &args.particles {
             let mut md = Md::new(MdSetup {
                 dim: granseg_theory::Dim::Three,

@@ -288,6 +288,45 @@ fn bench_md_reports_throughput() {
     assert!(v["collisions_per_second"].as_f64().unwrap() > 0.0);
 }
 
+/// Bad benchmark arguments are refused before anything runs: one line naming the option, the
+/// value and the allowed range, exit code 2 (NaN or ∞ seconds used to time without end).
+#[test]
+fn bench_refuses_bad_arguments() {
+    for (args, expected) in [
+        (
+            &["md", "--seconds", "nan"][..],
+            "--seconds = NaN is outside the allowed range (0, 86400]",
+        ),
+        (&["md", "--seconds", "inf"], "--seconds = inf is outside"),
+        (&["md", "--seconds", "-1"], "--seconds = -1 is outside"),
+        (
+            &["md", "--phi", "-0.1"],
+            "--phi = -0.1 is outside the allowed range (0, 0.45]",
+        ),
+        (&["md", "--phi", "0.1,0.9"], "--phi = 0.9 is outside"),
+        (
+            &["md", "--particles", "10"],
+            "--particles = 10 is outside the allowed range [100, 100000000]",
+        ),
+        (
+            &["md", "--collisions", "0"],
+            "--collisions = 0 is outside the allowed range [1, inf)",
+        ),
+        (
+            &["md", "--cell-occupancy", "0"],
+            "--cell-occupancy = 0 is outside the allowed range [0.01, 100]",
+        ),
+        (&["dsmc", "--seconds", "0"], "--seconds = 0 is outside"),
+        (&["dsmc", "--particles", "10"], "run.particles = 10 is outside"),
+    ] {
+        let o = granseg(&[&["bench"][..], args].concat());
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains(expected), "{args:?}: {stderr}");
+        assert_eq!(stderr.trim_end().lines().count(), 1, "{args:?}: {stderr}");
+    }
+}
+
 #[test]
 fn bench_dsmc_reports_throughput() {
     let v = bench_json("dsmc");

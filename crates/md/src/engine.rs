@@ -398,9 +398,14 @@ impl Md {
         let mut width = [1.0; 3];
         let periodic_y = setup.boundary == Boundary::Periodic;
         for k in 0..d {
-            // At most 2^16 − 1 cells per axis (cell coordinates are u16): wider cells beyond.
-            cells[k] = ((length[k] / target).floor() as usize).clamp(1, u16::MAX as usize);
+            // Cells of about `target`, but at least 3 along a periodic axis (a narrow box gets
+            // cells narrower than the occupancy asks, down to a contact distance), and at most
+            // 2^16 − 1 (cell coordinates are u16): wider cells beyond.
             let periodic = k != 1 || periodic_y;
+            let preferred = (length[k] / target).floor() as usize;
+            let narrowest = (length[k] / contact).floor() as usize;
+            let least = if periodic { 3 } else { 1 };
+            cells[k] = preferred.max(least.min(narrowest)).clamp(1, u16::MAX as usize);
             if periodic && cells[k] < 3 {
                 return Err(MdError::BoxTooSmall {
                     axis: ["x", "y", "z"][k],

@@ -56,6 +56,21 @@ fn elastic_box_conserves_energy_and_momentum_without_overlaps() {
     assert!(md.smallest_gap() > -1e-9, "overlap {}", md.smallest_gap());
 }
 
+#[test]
+fn narrow_box_gets_three_cells_each_a_contact_wide() {
+    // 10 spheres at φ = 0.0071: a cube of 9.1σ, where cells for 0.6 particles (3.5σ) would
+    // be only 2 a side; 3 cells of 3.02σ still hold every contact (≥ σ). The dynamics stays
+    // exact: energy conserved to round-off and no overlap over 1000 collisions per particle.
+    let n = 10;
+    let mut md = periodic(n, 0.0071, 1.0, 3);
+    assert_eq!(md.cells(), [3, 3, 3]);
+    let (e0, _) = md.energy_momentum();
+    run_collisions(&mut md, n, 1000.0);
+    let (e1, _) = md.energy_momentum();
+    assert!((e1 - e0).abs() < 1e-12 * e0, "energy {e0} -> {e1}");
+    assert!(md.smallest_gap() > -1e-9, "overlap {}", md.smallest_gap());
+}
+
 /// Z = P/(nT) from the collision virial and the kurtosis ⟨v⁴⟩/⟨v²⟩² of the velocities, each
 /// as (mean, standard error) over 10 windows of 4 collisions per particle, after 30 that
 /// forget the random placement (after 10 and one window of 40, two seeds of four came out
