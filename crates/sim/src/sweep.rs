@@ -81,6 +81,9 @@ fn fnv1a(text: &str) -> u64 {
     h
 }
 
+/// The most points a sweep may hold per engine and case (a range's count included).
+pub const MOST_POINTS: usize = 100_000;
+
 /// The values of one varied key: a list of numbers or a range "start:end:count".
 fn values(key: &str, v: &toml::Value) -> Result<Vec<toml::Value>, SweepError> {
     match v {
@@ -89,7 +92,7 @@ fn values(key: &str, v: &toml::Value) -> Result<Vec<toml::Value>, SweepError> {
             let parts: Vec<&str> = s.split(':').collect();
             let bad = || {
                 SweepError(format!(
-                    "sweep.vary.\"{key}\" = \"{s}\": a range is start:end:count with count >= 1"
+                    "sweep.vary.\"{key}\" = \"{s}\": a range is start:end:count with count in [1, {MOST_POINTS}]"
                 ))
             };
             let (a, b): (f64, f64) = (
@@ -97,7 +100,7 @@ fn values(key: &str, v: &toml::Value) -> Result<Vec<toml::Value>, SweepError> {
                 parts[1].trim().parse().map_err(|_| bad())?,
             );
             let n: usize = parts[2].trim().parse().map_err(|_| bad())?;
-            if n == 0 {
+            if n == 0 || n > MOST_POINTS {
                 return Err(bad());
             }
             Ok((0..n)
@@ -146,9 +149,24 @@ fn assignments(s: &SweepTable) -> Result<Vec<Vec<(String, toml::Value)>>, SweepE
             .map(|p| p.iter().map(|(k, v)| (k.clone(), v.clone())).collect())
             .collect());
     }
+    let lists = s
+        .vary
+        .iter()
+        .map(|(key, v)| Ok((key, values(key, v)?)))
+        .collect::<Result<Vec<_>, SweepError>>()?;
+    let size = lists
+        .iter()
+        .try_fold(1usize, |size, (_, vals)| size.checked_mul(vals.len()))
+        .filter(|&size| size <= MOST_POINTS);
+    if size.is_none() {
+        let counts: Vec<String> = lists.iter().map(|(_, vals)| vals.len().to_string()).collect();
+        return Err(SweepError(format!(
+            "sweep.vary: the product of {} values is above the {MOST_POINTS} points a sweep may hold",
+            counts.join(" x ")
+        )));
+    }
     let mut sets: Vec<Vec<(String, toml::Value)>> = vec![Vec::new()];
-    for (key, v) in &s.vary {
-        let vals = values(key, v)?;
+    for (key, vals) in lists {
         sets = sets
             .into_iter()
             .flat_map(|set| {
@@ -194,6 +212,7 @@ impl SweepFile {
             .or(base_engine.map(|e| vec![e]))
             .unwrap_or_default();
         let mut out = Vec::new();
+        let mut ids = std::collections::HashSet::new();
         for engine in &engines {
             for case in &cases {
                 for set in assignments(&self.sweep)? {
@@ -211,11 +230,13 @@ impl SweepFile {
                     let config =
                         Config::from_toml(&text).map_err(|e| SweepError(format!("point [{label}]: {}", e.message)))?;
                     let params = Parameters::new(&config).map_err(|e| SweepError(format!("point [{label}]: {e}")))?;
-                    out.push(Point {
-                        id: format!("{engine}-{case}-{:016x}", fnv1a(&label)),
-                        label,
-                        params,
-                    });
+                    // The id hashes the point's whole input, so that a rerun after the base
+                    // changed runs every point again instead of reusing the old results.
+                    let id = format!("{engine}-{case}-{:016x}", fnv1a(&text));
+                    if !ids.insert(id.clone()) {
+                        return Err(SweepError(format!("sweep: point [{label}] is given twice")));
+                    }
+                    out.push(Point { id, label, params });
                 }
             }
         }
@@ -479,6 +500,50 @@ sample = 2
             let q = more.iter().find(|q| q.id == p.id).expect("same id");
             assert_eq!(q.params.seed, p.params.seed);
         }
+    }
+
+    #[test]
+    fn a_changed_base_changes_every_id() {
+        // So a rerun into the same folder runs the points again instead of reusing results of
+        // the old input.
+        let ids = |text: &str| -> Vec<String> {
+            SweepFile::from_toml(text)
+                .unwrap()
+                .points()
+                .unwrap()
+                .into_iter()
+                .map(|p| p.id)
+                .collect()
+        };
+        let before = ids(FILE);
+        for after in [
+            ids(&FILE.replace("particles = 1000", "particles = 3000")),
+            ids(&FILE.replace("h = 10.0", "h = 12.0")),
+        ] {
+            assert!(before.iter().all(|id| !after.contains(id)), "{before:?} {after:?}");
+        }
+    }
+
+    #[test]
+    fn twice_the_same_point_and_too_many_points_are_refused() {
+        let e = SweepFile::from_toml(&FILE.replace("[0.5, 2.0]", "[0.5, 0.5]"))
+            .unwrap()
+            .points()
+            .unwrap_err();
+        assert!(e.0.contains("impurity.mu = 0.5] is given twice"), "{e}");
+        let e = SweepFile::from_toml(&FILE.replace("[0.5, 2.0]", "\"1:2:100000000\""))
+            .unwrap()
+            .points()
+            .unwrap_err();
+        assert!(e.0.contains("count in [1, 100000]"), "{e}");
+        let e = SweepFile::from_toml(&FILE.replace("[0.5, 2.0]", "\"1:2:1000\"\n\"impurity.omega\" = \"0.5:1:1000\""))
+            .unwrap()
+            .points()
+            .unwrap_err();
+        assert!(
+            e.0.contains("product of 2 x 1000 x 1000 values is above the 100000"),
+            "{e}"
+        );
     }
 
     #[test]
