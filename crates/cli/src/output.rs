@@ -24,3 +24,12 @@ pub fn write_atomically(path: &Path, fill: impl FnOnce(&mut dyn Write) -> std::i
     }
     std::fs::rename(&tmp, path).with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
 }
+
+/// Create the `--out` folder (and its parents) before any work, so that a path that cannot be
+/// a folder is bad input, named, with exit code 2. Returns whether the folder is new.
+pub fn create_out(dir: &Path) -> Result<bool> {
+    let fresh = !dir.exists();
+    std::fs::create_dir_all(dir)
+        .map_err(|e| crate::UsageError(format!("--out = {}: cannot create this folder: {e}", dir.display())))?;
+    Ok(fresh)
+}

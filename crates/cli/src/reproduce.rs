@@ -250,7 +250,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     let file = SweepFile::from_toml(&text).map_err(|e| anyhow::anyhow!("internal sweep: {e}"))?;
     let sweep_points = file.points().map_err(|e| anyhow::anyhow!("internal sweep: {e}"))?;
     let out = &args.out;
-    std::fs::create_dir_all(out)?;
+    crate::output::create_out(out)?;
     crate::output::write_atomically(&out.join("sweep.toml"), |w| w.write_all(text.as_bytes()))?;
     eprintln!(
         "[granseg] reproduce ({level:?}): {} simulation points in {}",

@@ -1,7 +1,7 @@
 //! `granseg run input.toml --out DIR`: one simulation, its profiles and its summary.
 
 use crate::UsageError;
-use anyhow::{Context as _, Result};
+use anyhow::Result;
 use clap::Args;
 use granseg_core::{output, Config, Parameters};
 use granseg_sim::Observer;
@@ -138,8 +138,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
         rayon::ThreadPoolBuilder::new().num_threads(t).build_global().ok();
     }
     let prepared = granseg_sim::Run::new(&params).map_err(|e| UsageError(format!("{}: {e}", args.input.display())))?;
-    let fresh = !args.out.exists();
-    std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
+    let fresh = crate::output::create_out(&args.out)?;
     let reporter = Reporter::new(args.quiet);
     if !args.quiet {
         for line in params.config.to_toml().lines().filter(|l| !l.trim().is_empty()) {

@@ -98,7 +98,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     if ranks.size > 1 && shard.is_some() {
         return Err(UsageError("--shard cannot be combined with mpirun: the ranks are the shards".into()).into());
     }
-    std::fs::create_dir_all(&args.out)?;
+    crate::output::create_out(&args.out)?;
     if ranks.rank == 0 {
         crate::output::write_atomically(&args.out.join("sweep.toml"), |w| w.write_all(text.as_bytes()))?;
     }

@@ -530,7 +530,7 @@ fn profile_json(d: &ProfileData) -> serde_json::Value {
 fn run_figures(out: &mut dyn Write, f: &FiguresArgs, command: &str) -> Result<()> {
     let tables = figures::tables()?;
     if let Some(dir) = &f.out {
-        std::fs::create_dir_all(dir)?;
+        crate::output::create_out(dir)?;
         for (stem, table) in &tables {
             let path = dir.join(format!("{stem}.csv"));
             write_atomically(&path, |w| table.write(w, Format::Csv, command, UNITS))?;

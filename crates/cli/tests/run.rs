@@ -288,6 +288,36 @@ fn bench_md_reports_throughput() {
     assert!(v["collisions_per_second"].as_f64().unwrap() > 0.0);
 }
 
+/// An --out that cannot be a folder (a file, or under one) is bad input for every command
+/// that writes one: exit code 2 and one line naming the path, before any work.
+#[test]
+fn an_out_path_that_cannot_be_a_folder_is_bad_input() {
+    let dir = scratch("out");
+    let input = dir.join("in.toml");
+    std::fs::write(&input, TINY).unwrap();
+    let file = dir.join("a-file");
+    std::fs::write(&file, "").unwrap();
+    let sweep = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/sweep_mu.toml");
+    for out in [file.clone(), file.join("sub")] {
+        let out = out.to_str().unwrap();
+        for args in [
+            vec!["run", input.to_str().unwrap(), "--out", out],
+            vec!["sweep", sweep.to_str().unwrap(), "--out", out],
+            vec!["theory", "figures", "--out", out],
+        ] {
+            let o = granseg(&args);
+            let stderr = String::from_utf8_lossy(&o.stderr);
+            assert_eq!(o.status.code(), Some(2), "{args:?}: {stderr}");
+            assert!(
+                stderr.contains(&format!("--out = {out}: cannot create this folder")),
+                "{stderr}"
+            );
+            assert_eq!(stderr.trim_end().lines().count(), 1, "{args:?}: {stderr}");
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// Bad benchmark arguments are refused before anything runs: one line naming the option, the
 /// value and the allowed range, exit code 2 (NaN or ∞ seconds used to time without end).
 #[test]
