@@ -134,17 +134,27 @@ pub struct OutputConfig {
     pub snapshots: Option<bool>,
 }
 
-/// A TOML input that could not be read, with its position.
+/// A TOML input that could not be read, with its position and the text of that line (empty
+/// for an error of the whole input, such as a missing table, whose position says nothing).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SyntaxError {
     pub line: usize,
     pub column: usize,
+    pub text: String,
     pub message: String,
 }
 
 impl std::fmt::Display for SyntaxError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "line {}, column {}: {}", self.line, self.column, self.message)
+        if self.text.is_empty() {
+            write!(f, "{}", self.message)
+        } else {
+            write!(
+                f,
+                "line {}, column {} (`{}`): {}",
+                self.line, self.column, self.text, self.message
+            )
+        }
     }
 }
 
@@ -152,14 +162,22 @@ impl Config {
     /// Parse a TOML text; the error is one line with its position.
     pub fn from_toml(text: &str) -> Result<Self, SyntaxError> {
         toml::from_str(text).map_err(|e| {
-            let offset = e.span().map_or(0, |s| s.start);
-            let before = &text[..offset.min(text.len())];
+            let span = e.span().unwrap_or(0..text.len());
+            let before = &text[..span.start.min(text.len())];
             let line = before.matches('\n').count() + 1;
             let column = before.len() - before.rfind('\n').map_or(0, |p| p + 1) + 1;
+            let message = e.message().replace('\n', " ").trim().to_string();
+            // A field missing at the top level is reported at the start of the input.
+            let whole = span.start == 0 && (span.end >= text.trim_end().len() || message.starts_with("missing field"));
             SyntaxError {
                 line,
                 column,
-                message: e.message().replace('\n', " ").trim().to_string(),
+                text: if whole {
+                    String::new()
+                } else {
+                    text.lines().nth(line - 1).unwrap_or("").trim().to_string()
+                },
+                message,
             }
         })
     }
@@ -201,6 +219,17 @@ sample = 1000
         assert_eq!(c.md, MdConfig::default());
         let again = Config::from_toml(&c.to_toml()).unwrap();
         assert_eq!(again, c);
+    }
+
+    #[test]
+    fn errors_quote_their_line_or_name_the_missing_table() {
+        let e = Config::from_toml(&MINIMAL.replace("alpha = 0.9", "alpha = \"0.9\"")).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "line 5, column 9 (`alpha = \"0.9\"`): invalid type: string \"0.9\", expected f64"
+        );
+        let e = Config::from_toml(&MINIMAL.replace("[gas]\nalpha = 0.9\n", "")).unwrap_err();
+        assert_eq!(e.to_string(), "missing field `gas`");
     }
 
     #[test]
