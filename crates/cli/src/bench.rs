@@ -43,7 +43,7 @@ pub struct MdBenchArgs {
     /// Mean particles per cell, in [0.01, 100] (the engine's default, md.cell_occupancy).
     #[arg(long, default_value_t = granseg_core::params::DEFAULT_CELL_OCCUPANCY)]
     pub cell_occupancy: f64,
-    /// Output format (table or json).
+    /// Output format (table, csv or json).
     #[arg(long, value_enum, default_value = "table")]
     pub format: Format,
 }
@@ -57,14 +57,14 @@ pub struct DsmcBenchArgs {
     /// Minimum timed seconds per size, in (0, 86400].
     #[arg(long, default_value_t = 2.0)]
     pub seconds: f64,
-    /// Output format (table or json).
+    /// Output format (table, csv or json).
     #[arg(long, value_enum, default_value = "table")]
     pub format: Format,
 }
 
 #[derive(Debug, Args)]
 pub struct BenchArgs {
-    /// Output format (table or json).
+    /// Output format (table, csv or json).
     #[arg(long, value_enum, default_value = "table")]
     pub format: Format,
 }

@@ -37,7 +37,7 @@ pub struct ExperimentArgs {
     /// Gravitational acceleration g in m/s^2.
     #[arg(long, default_value_t = 9.81, allow_hyphen_values = true)]
     pub g: f64,
-    /// Output format (table or json).
+    /// Output format (table, csv or json).
     #[arg(long, value_enum, default_value = "table")]
     pub format: Format,
 }

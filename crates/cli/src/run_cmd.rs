@@ -12,35 +12,45 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
 pub const RUN_HELP: &str = "\
-The input is a TOML file; unknown keys are errors. Required keys and their meaning:
+The input is a TOML file; unknown keys are errors. The keys, their meaning and allowed
+ranges (a value outside is an error naming the key, the value and the range):
 
-  engine = \"dsmc\"          the solver: \"dsmc\" or \"md\" (event-driven molecular dynamics)
+  engine = \"dsmc\"          required: \"dsmc\" or \"md\" (event-driven molecular dynamics)
   dim = 3                  2 (disks) or 3 (spheres); default 3
-  case = \"I\"               \"I\" white noise, \"II\" boundary shear, \"none\" walls only
+  case = \"I\"               required: \"I\" white noise, \"II\" boundary shear, \"none\" walls only
   seed = 1                 random seed; default 1. Same input and seed, same numbers
-  [gas]       alpha        gas-gas restitution, (0, 1]
-  [impurity]  alpha0       impurity-gas restitution, (0, 1]
-              mu, omega    mass and diameter ratios m0/m, sigma0/sigma
-  [geometry]  h            wall separation in mean free paths of the mean density, [1, 1e4]
-              t_ratio      T+/T- (top over bottom wall temperature)
-              u_plus, u_minus   Case II wall speeds; default: found by the bulk energy balance
-  [run]       particles    simulated gas particles per replica
-              warmup       collisions per gas particle before sampling
-              sample       collisions per gas particle while sampling
-              replicas     independent replicas run in parallel and merged; default 2
+  [gas]       alpha        required: gas-gas restitution, (0, 1]
+  [impurity]  alpha0       required: impurity-gas restitution, (0, 1]
+              mu, omega    required: mass and diameter ratios m0/m [1e-3, 1e3], sigma0/sigma
+                           [1e-2, 1e2]
+  [geometry]  h            required: wall separation in mean free paths of the mean density,
+                           [1, 1e4]
+              t_ratio      required: T+/T- (top over bottom wall temperature), [1e-2, 1e2]
+              u_plus, u_minus   Case II wall speeds, [-1e3, 1e3], both or neither; default:
+                           found by the bulk energy balance
+  [run]       particles    required: simulated gas particles per replica, [100, 1e8]
+              warmup       required: collisions per gas particle before sampling, [0, 1e7]
+              sample       required: collisions per gas particle while sampling, (0, 1e7]
+              replicas     independent replicas run in parallel and merged, [1, 1024];
+                           default 2
 
-Optional tables (defaults in brackets):
-  [dsmc]    impurities [particles/2]  cells [10 per mean free path]
-            time_step [0.05 mean free times at the mean density and T-]
-            forcing_memory [100 steps: running average behind the Case I noise]
-  [md]      phi [0.0071 packing fraction]  impurities [2% of particles]
-            impurity_alpha [none: impurities pass through each other]
-            tc [1e-5 mean free times: TC model against inelastic collapse]
-            cell_occupancy [0.6 particles per cell]  kick_interval [0.1 mean free times, Case I]
-            sample_interval [0.2 mean free times]
-  [output]  bins [4 per mean free path]  bulk_exclusion [2 local mean free paths at each wall]
-            blocks [10: sampling blocks per replica, for the error bars]
-            sample_every [4: time steps between samples of the moments]
+Optional tables (defaults in brackets, then the allowed range):
+  [dsmc]    impurities [particles/2] [1, 1e8]  cells [10 per mean free path] [1, particles/2]
+            time_step [0.05 mean free times at the mean density and T-] [1e-4, 1]
+            forcing_memory [100 steps: running average behind the Case I noise] [1, 1e6]
+  [md]      phi [0.0071 packing fraction] [1e-6, 0.45 (d = 3) or 0.6 (d = 2)], and low enough
+            to place the particles at random
+            impurities [2% of particles] [1, particles]
+            impurity_alpha [none: impurities pass through each other] (0, 1]
+            tc [1e-5 mean free times: TC model against inelastic collapse] [0, 1]
+            cell_occupancy [0.6 particles per cell] [0.01, 100]
+            kick_interval [0.1 mean free times, Case I] [1e-4, 10]
+            sample_interval [0.2 mean free times] [1e-4, 100]
+  [output]  bins [4 per mean free path, at least 8] [8, 1e5]
+            bulk_exclusion [2 local mean free paths at each wall] [0, 1e3], leaving at least
+            4 bins of bulk
+            blocks [10: sampling blocks per replica, for the error bars] [2, 1e4]
+            sample_every [4: DSMC time steps between samples of the moments] [1, 1e6]
             snapshots [false; MD only: DIR/snapshots.xyz, extended XYZ for OVITO, a frame
             of replica 0 at the start of sampling and after each block]
 

@@ -4,6 +4,7 @@ use crate::figures;
 use crate::output::write_atomically;
 use crate::table::{Cell, Format, Table, UNITS};
 use crate::values;
+use crate::UsageError;
 use anyhow::Result;
 use clap::{Args, Subcommand, ValueEnum};
 use granseg_theory::diffusion::Thermostat;
@@ -20,7 +21,7 @@ pub enum TheoryCommand {
     /// Temperature ratio chi = T0/T: eq. (3.3) for Case I, Grad's uniform-shear-flow
     /// equations for Case II (with the shear rate a* and the pressure tensors P*, P0*).
     Chi(PointArgs),
-    /// Thermal diffusion factor Lambda (eq. Lrel) at chi of each case. Lambda < 0: the
+    /// Thermal diffusion factor Lambda = (DT* - D0* - D*)/D0* (VGK14 sec. III) at chi of each case. Lambda < 0: the
     /// impurity goes to the hot wall; Lambda > 0: to the cold wall.
     Lambda(PointArgs),
     /// Collision frequencies nu1*..nu7* (A4-A10), A, B, C, D (A11-A14), and the diffusion
@@ -107,7 +108,8 @@ impl Common {
 pub struct PointArgs {
     /// Gas-gas coefficient of restitution alpha, in (0, 1]. Every parameter takes one value
     /// `0.9`, a list `0.5,1,2` or a range `start:end:count` (count equally spaced values,
-    /// ends included); the table holds every combination.
+    /// ends included; count = 1 gives start alone); the table holds every combination, at most
+    /// 1,000,000 rows.
     #[arg(long, default_value = "0.9", value_parser = values::alpha, allow_hyphen_values = true)]
     pub alpha: values::Values,
     /// Impurity-gas coefficient of restitution alpha0, in (0, 1].
@@ -134,7 +136,9 @@ pub struct CoefficientArgs {
 
 #[derive(Debug, Args)]
 pub struct MarginalArgs {
-    /// Gas-gas coefficient of restitution alpha, in (0, 1].
+    /// Gas-gas coefficient of restitution alpha, in (0, 1]. Like alpha0 and omega it takes one
+    /// value `0.9`, a list `0.5,1,2` or a range `start:end:count` (ends included); the curve
+    /// is scanned for every combination.
     #[arg(long, default_value = "0.9", value_parser = values::alpha, allow_hyphen_values = true)]
     pub alpha: values::Values,
     /// Impurity-gas coefficient of restitution alpha0, in (0, 1].
@@ -205,9 +209,32 @@ fn write_one(out: &mut dyn Write, table: &Table, format: Format, command: &str) 
     Ok(())
 }
 
+/// A product of lists of these lengths must fit a table (`values::MOST_VALUES` rows).
+fn check_rows(lengths: &[usize]) -> Result<()> {
+    let rows = lengths
+        .iter()
+        .try_fold(1usize, |n, &k| n.checked_mul(k))
+        .unwrap_or(usize::MAX);
+    if rows > values::MOST_VALUES {
+        return Err(UsageError(format!(
+            "the product of the lists holds {rows} rows, above the {} a table may hold",
+            values::MOST_VALUES
+        ))
+        .into());
+    }
+    Ok(())
+}
+
 /// Every (mechanics, case) of the product of the parameter lists.
 pub fn points(p: &PointArgs) -> Result<Vec<(Mechanics, Case)>> {
     let dim = p.common.dim();
+    check_rows(&[
+        p.alpha.len(),
+        p.alpha0.len(),
+        p.mu.len(),
+        p.omega.len(),
+        p.common.case.cases().len(),
+    ])?;
     let mut out = Vec::new();
     for &alpha in p.alpha.iter() {
         for &alpha0 in p.alpha0.iter() {
@@ -250,7 +277,7 @@ fn chi_or_warn(m: &Mechanics, case: Case) -> f64 {
 
 pub fn lambda_table(p: &PointArgs) -> Result<Table> {
     Ok(lambda_rows(
-        "thermal diffusion factor Lambda (VGK14 eq. Lrel, second Sonine)",
+        "thermal diffusion factor Lambda = (DT* - D0* - D*)/D0* (VGK14 sec. III, second Sonine)",
         points(p)?,
     ))
 }
@@ -373,6 +400,12 @@ pub fn coefficient_table(p: &PointArgs, thermostat: Thermostat) -> Result<Table>
 }
 
 pub fn marginal_table(a: &MarginalArgs) -> Result<Table> {
+    check_rows(&[
+        a.alpha.len(),
+        a.alpha0.len(),
+        a.omega.len(),
+        a.common.case.cases().len(),
+    ])?;
     let scan = MarginalScan::new(a.mu_min, a.mu_max, a.points)?;
     let title = format!(
         "marginal curve Lambda = 0: mass ratios mu_c in [{}, {}] (mu_c = lowest root)",

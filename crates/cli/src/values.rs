@@ -24,6 +24,9 @@ fn parse_number(name: &str, text: &str) -> Result<f64, String> {
     })
 }
 
+/// The most values a range, and the most rows a product of lists, may hold.
+pub const MOST_VALUES: usize = 1_000_000;
+
 fn parse_range(name: &str, text: &str) -> Result<Vec<f64>, String> {
     let parts: Vec<&str> = text.split(':').collect();
     if parts.len() != 3 {
@@ -34,9 +37,9 @@ fn parse_range(name: &str, text: &str) -> Result<Vec<f64>, String> {
     let count: i64 = parts[2]
         .parse()
         .map_err(|_| format!("{name} range '{text}': count '{}' is not a whole number", parts[2]))?;
-    if count < 1 {
+    if !(1..=MOST_VALUES as i64).contains(&count) {
         return Err(format!(
-            "{name} range '{text}': count = {count} is outside the allowed range [1, inf)"
+            "{name} range '{text}': count = {count} is outside the allowed range [1, {MOST_VALUES}]"
         ));
     }
     Ok(linspace(start, end, count as usize))
@@ -106,7 +109,7 @@ mod tests {
         );
         assert!(alpha("0.5:1:0")
             .unwrap_err()
-            .contains("count = 0 is outside the allowed range [1, inf)"));
+            .contains("count = 0 is outside the allowed range [1, 1000000]"));
         assert!(mu("abc").unwrap_err().starts_with("mu = 'abc' is not a number"));
         assert!(omega("-1").unwrap_err().starts_with("omega = -1 is outside"));
         assert!(mu("1:2").unwrap_err().contains("start:end:count"));

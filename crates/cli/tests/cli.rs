@@ -146,7 +146,7 @@ fn figures_print_and_write_csv() {
 }
 
 /// (arguments, what the one-line message must contain)
-const BAD_INPUT: [(&[&str], &str); 12] = [
+const BAD_INPUT: [(&[&str], &str); 15] = [
     (
         &["theory", "lambda", "--alpha", "1.5"],
         "alpha = 1.5 is outside the allowed range (0, 1]",
@@ -174,7 +174,37 @@ const BAD_INPUT: [(&[&str], &str); 12] = [
     ),
     (
         &["theory", "lambda", "--alpha", "0.5:1:0"],
-        "count = 0 is outside the allowed range [1, inf)",
+        "count = 0 is outside the allowed range [1, 1000000]",
+    ),
+    (
+        &["theory", "lambda", "--alpha", "0.5:1:100000000"],
+        "count = 100000000 is outside the allowed range [1, 1000000]",
+    ),
+    (
+        &[
+            "theory",
+            "lambda",
+            "--alpha",
+            "0.5:1:1000",
+            "--mu",
+            "1:2:1000",
+            "--omega",
+            "1:2:10",
+        ],
+        "the product of the lists holds 20000000 rows, above the 1000000 a table may hold",
+    ),
+    (
+        &[
+            "theory",
+            "marginal",
+            "--alpha",
+            "0.5:1:1000",
+            "--alpha0",
+            "0.5:1:1000",
+            "--omega",
+            "1,2",
+        ],
+        "holds 4000000 rows",
     ),
     (
         &["theory", "lambda", "--case", "III"],

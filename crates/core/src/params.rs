@@ -368,11 +368,12 @@ fn md_settings(config: &Config, dim: Dim, particles: usize) -> Result<MdSettings
         Dim::Two => 0.6,
     };
     let phi = within("md.phi", m.phi.unwrap_or(0.0071), 1e-6, max_phi)?;
+    // Impurities are a minority: at most as many as gas particles.
     let impurities = count(
         "md.impurities",
         m.impurities.unwrap_or((particles as u64 / 50).max(1)),
         1,
-        100_000_000,
+        particles as u64,
     )?;
     let impurity_alpha = m
         .impurity_alpha
@@ -551,6 +552,13 @@ sample = 1000
             (
                 Box::new(|c| c.md.phi = Some(0.6)),
                 "md.phi = 0.6 is outside the allowed range: [0.000001, 0.45]",
+            ),
+            (
+                Box::new(|c| {
+                    c.engine = "md".into();
+                    c.md.impurities = Some(20001)
+                }),
+                "md.impurities = 20001 is outside the allowed range: [1, 20000]",
             ),
             (Box::new(|c| c.dsmc.time_step = Some(2.0)), "dsmc.time_step = 2"),
             (Box::new(|c| c.dsmc.cells = Some(20000)), "dsmc.cells = 20000"),
