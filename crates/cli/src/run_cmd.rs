@@ -155,21 +155,33 @@ pub fn run(args: &RunArgs) -> Result<()> {
             reporter.message(&format!("input: {line}"));
         }
     }
-    // Samples that cannot be analysed (a bulk too thin for the measured profile, an empty
-    // bin) follow from the input, as bad input.
-    let outcome = prepared.execute(&reporter).map_err(|e| match e {
-        granseg_sim::RunError::Analysis(a) => {
+    let result = prepared.execute(&reporter);
+    if let Some(bar) = &reporter.bar {
+        bar.finish_and_clear();
+    }
+    let outcome = match result {
+        Ok(outcome) => outcome,
+        // Samples that cannot be analysed (a bulk too thin for the measured profile, a bin
+        // that saw no particle) follow from the input, as bad input; the run's profiles are
+        // kept all the same.
+        Err(granseg_sim::RunError::Analysis { error, profiles }) => {
+            let path = args.out.join("profiles.csv");
+            output::write_unanalysed_profiles(&path, &params, &profiles, &error.to_string())?;
+            return Err(UsageError(format!(
+                "{}: {error} (the unanalysed profiles are in {})",
+                args.input.display(),
+                path.display()
+            ))
+            .into());
+        }
+        Err(other) => {
             if fresh {
                 // Nothing was written into it: leave no empty folder behind.
                 std::fs::remove_dir(&args.out).ok();
             }
-            UsageError(format!("{}: {a}", args.input.display())).into()
+            return Err(other.into());
         }
-        other => anyhow::Error::from(other),
-    })?;
-    if let Some(bar) = &reporter.bar {
-        bar.finish_and_clear();
-    }
+    };
     output::write_profiles(&args.out.join("profiles.csv"), &params, &outcome.analysis)?;
     output::write_summary(&args.out.join("summary.json"), &outcome.summary)?;
     if !outcome.snapshots.is_empty() {

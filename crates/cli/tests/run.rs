@@ -87,6 +87,44 @@ fn a_tiny_run_writes_profiles_and_summary() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// Samples that cannot be analysed (here one impurity in 40 bins, most of which it never
+/// visits) are bad input, exit code 2, but the run's profiles are kept: profiles.csv with
+/// the reason in its header and no bin marked as bulk.
+#[test]
+fn unanalysable_samples_keep_their_profiles() {
+    let dir = scratch("unanalysed");
+    let input = dir.join("in.toml");
+    let text = TINY
+        .replace("engine = \"dsmc\"", "engine = \"md\"")
+        .replace("particles = 2000", "particles = 500")
+        .replace("sample = 10", "sample = 2")
+        + "[md]\nimpurities = 1\n[output]\nblocks = 2\n";
+    std::fs::write(&input, text).unwrap();
+    let out = dir.join("out");
+    let o = granseg(&[
+        "run",
+        input.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("saw no gas or impurity particle"), "{stderr}");
+    assert!(stderr.contains("the unanalysed profiles are in"), "{stderr}");
+    assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+    let csv = std::fs::read_to_string(out.join("profiles.csv")).unwrap();
+    assert!(
+        csv.lines().any(|l| l.starts_with("# not analysed: the bin at y =")),
+        "{csv}"
+    );
+    let rows: Vec<&str> = csv.lines().filter(|l| !l.starts_with('#')).skip(1).collect();
+    assert_eq!(rows.len(), 40);
+    assert!(rows.iter().all(|r| r.ends_with(",0")), "no bin is bulk");
+    assert!(!out.join("summary.json").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn md_snapshots_are_extended_xyz_frames() {
     let dir = scratch("xyz");

@@ -3,7 +3,7 @@
 //! `snapshots.xyz` (extended XYZ). All are written atomically: a temporary file in the same
 //! folder, renamed over the target.
 
-use crate::analysis::Analysis;
+use crate::analysis::{Analysis, BinProfile};
 use crate::params::Parameters;
 use crate::replica::Snapshot;
 use std::fs::File;
@@ -58,6 +58,28 @@ pub const PROFILE_COLUMNS: [&str; 20] = [
 
 /// `profiles.csv`: `#` lines (title, version, seed, units, the input TOML), then one row per bin.
 pub fn write_profiles(path: &Path, params: &Parameters, analysis: &Analysis) -> io::Result<()> {
+    let bulk = analysis.bulk.first..=analysis.bulk.last;
+    write_profile_rows(path, params, &analysis.profiles, Some(&bulk), None)
+}
+
+/// `profiles.csv` of a run whose samples could not be analysed (`why`, in a header line): the
+/// same columns, no bin marked as bulk, NaN where a bin saw no particle.
+pub fn write_unanalysed_profiles(
+    path: &Path,
+    params: &Parameters,
+    profiles: &[BinProfile],
+    why: &str,
+) -> io::Result<()> {
+    write_profile_rows(path, params, profiles, None, Some(why))
+}
+
+fn write_profile_rows(
+    path: &Path,
+    params: &Parameters,
+    profiles: &[BinProfile],
+    bulk: Option<&std::ops::RangeInclusive<usize>>,
+    why: Option<&str>,
+) -> io::Result<()> {
     write_atomically(path, |w| {
         writeln!(
             w,
@@ -66,6 +88,9 @@ pub fn write_profiles(path: &Path, params: &Parameters, analysis: &Analysis) -> 
             params.engine,
             params.case.name()
         )?;
+        if let Some(why) = why {
+            writeln!(w, "# not analysed: {why}")?;
+        }
         writeln!(w, "# seed = {}", params.seed)?;
         writeln!(w, "# {}", crate::UNITS)?;
         writeln!(
@@ -79,8 +104,8 @@ pub fn write_profiles(path: &Path, params: &Parameters, analysis: &Analysis) -> 
         }
         let mut csv = csv::Writer::from_writer(w);
         csv.write_record(PROFILE_COLUMNS)?;
-        for (i, b) in analysis.profiles.iter().enumerate() {
-            let in_bulk = i >= analysis.bulk.first && i <= analysis.bulk.last;
+        for (i, b) in profiles.iter().enumerate() {
+            let in_bulk = bulk.is_some_and(|bulk| bulk.contains(&i));
             let values = [
                 b.y,
                 b.n,

@@ -1,4 +1,4 @@
-use granseg_core::analysis::{self, merge, Analysis, AnalysisError, Context, EnergyBalance};
+use granseg_core::analysis::{self, merge, Analysis, AnalysisError, BinProfile, Context, EnergyBalance};
 use granseg_core::{Block, Engine, FlowCase, Geometry, Parameters, Replica, Snapshot, WallSpeeds};
 use granseg_dsmc::Dsmc;
 use granseg_md::{Md, MdError};
@@ -24,9 +24,13 @@ pub trait Observer: Sync {
 /// Why a run produced no result.
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
-    /// The samples cannot be analysed (a bulk region too thin, say).
-    #[error(transparent)]
-    Analysis(#[from] AnalysisError),
+    /// The samples cannot be analysed (a bulk region too thin, say); `profiles` are the bins'
+    /// profiles all the same, so that the run's work is not lost.
+    #[error("{error}")]
+    Analysis {
+        error: AnalysisError,
+        profiles: Vec<BinProfile>,
+    },
     /// The MD system cannot be built from these parameters (a bad input).
     #[error(transparent)]
     Setup(#[from] MdError),
@@ -274,7 +278,10 @@ fn execute(params: &Parameters, engines: Vec<Box<dyn Replica>>, observer: &dyn O
     observer.progress(total, total, "done");
     let blocks: Vec<Block> = by_replica.iter().flatten().cloned().collect();
     let merged = merge(&blocks);
-    let analysis = analysis::analyse(&merged, &by_replica, &ctx)?;
+    let analysis = analysis::analyse(&merged, &by_replica, &ctx).map_err(|error| RunError::Analysis {
+        error,
+        profiles: analysis::profiles(&merged, &ctx),
+    })?;
     let wall_seconds = start.elapsed().as_secs_f64();
     let summary = summary(params, &driver, &analysis, &merged, &blocks, &rounds, wall_seconds);
     Ok(Outcome {
