@@ -155,6 +155,12 @@ pub fn run(args: &RunArgs) -> Result<()> {
             reporter.message(&format!("input: {line}"));
         }
     }
+    if let Some(table) = unused_table(&params) {
+        reporter.message(&format!(
+            "warning: [{table}] is not used by engine = \"{}\" (its values were checked all the same)",
+            params.engine.name()
+        ));
+    }
     let result = prepared.execute(&reporter);
     if let Some(bar) = &reporter.bar {
         bar.finish_and_clear();
@@ -189,6 +195,15 @@ pub fn run(args: &RunArgs) -> Result<()> {
     }
     print_summary(&outcome.summary, &args.out);
     Ok(())
+}
+
+/// The engine table of the input that the chosen engine does not read, if it was given.
+fn unused_table(params: &Parameters) -> Option<&'static str> {
+    let c = &params.config;
+    match params.engine {
+        granseg_core::Engine::Dsmc => (c.md != Default::default()).then_some("md"),
+        granseg_core::Engine::Md => (c.dsmc != Default::default()).then_some("dsmc"),
+    }
 }
 
 fn print_summary(s: &serde_json::Value, out: &Path) {

@@ -111,7 +111,8 @@ impl fmt::Display for AnalysisError {
             AnalysisError::ThinBulk { exclusion, bins } => write!(
                 f,
                 "the bulk region (excluding {exclusion} local mean free paths at each wall) holds {bins} bins; \
-                 at least {MIN_BULK_BINS} are needed: lower output.bulk_exclusion or raise geometry.h or output.bins"
+                 at least {MIN_BULK_BINS} are needed: sample longer (the walls' densities set the exclusion), \
+                 lower output.bulk_exclusion, or raise geometry.h or output.bins"
             ),
             AnalysisError::EmptyBin { y } => write!(
                 f,
