@@ -17,11 +17,13 @@ fn kappa_chapman_enskog() -> f64 {
 fn elastic_fourier_flow() {
     // Near the Navier–Stokes regime (h = 30 mean free paths, T+/T− = 2: local Knudsen number
     // λ∂ln T/∂y ≈ 0.03), away from the Knudsen layers (5 local mean free paths). There
-    // q_y = −κ0 √T ∂T/∂y = −(2/3) κ0 ∂(T^{3/2})/∂y with κ0 the Chapman–Enskog value. The
-    // statistical error of κ0 here is ~1% (three seeds: 0.995, 0.994, 0.992); the DSMC
-    // discretisation error (cells of 0.1 λ̄, Δt = τ/20) is below 1%; the tolerance is the
-    // issue's 3%. It needs ~100 particles per cell: at ~30 per cell DSMC's correlations
-    // lower κ0 by ~3.5% (0.963, 0.985, 0.947 for three seeds).
+    // q_y = −κ0 √T ∂T/∂y = −(2/3) κ0 ∂(T^{3/2})/∂y with κ0 the Chapman–Enskog value. Seeds
+    // 7-10 give κ0/κ_CE = 0.995, 0.992, 1.007, 0.989: a standard deviation of 0.8%, so 3σ is
+    // 2.4%; the DSMC discretisation error (cells of 0.1 λ̄, Δt = τ/20) is below 1%: within
+    // the 3%. It needs ~100 particles per cell: at ~30 per cell DSMC's correlations
+    // lower κ0 by ~3.5% (0.963, 0.985, 0.947 for three seeds). The uniformity bounds are
+    // 2.4-3x the largest of the same four seeds: T^{3/2} residual 0.0031-0.0037 (bound 0.01),
+    // q_y spread 0.0060-0.0084 (0.02), P_yy spread 2.2e-4-3.3e-4 (0.001).
     let p = params(&input(
         "none",
         1.0,
@@ -50,7 +52,7 @@ fn elastic_fourier_flow() {
         num(&o, "heat_flux_spread")
     );
     assert!(
-        num(&o, "pyy_spread") < 0.005,
+        num(&o, "pyy_spread") < 0.001,
         "P_yy not uniform: {}",
         num(&o, "pyy_spread")
     );
