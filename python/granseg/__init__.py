@@ -72,8 +72,10 @@ def diffusion_coefficients(
 def marginal_mu(
     omega, alpha, alpha0, case: str = "I", dim: int = 3, mu_min: float = 0.01, mu_max: float = 100.0, points: int = 400
 ) -> np.ndarray:
-    """The primary (lowest) mass ratio mu_c at which Lambda = 0 (VGK14 Fig. 4), NaN where
-    Lambda does not change sign in [mu_min, mu_max]."""
+    """The primary (lowest) mass ratio mu_c at which Lambda = 0 (VGK14 Fig. 4), NaN where the
+    scan finds no sign change of Lambda in [mu_min, mu_max] (0 < mu_min < mu_max) on `points`
+    log-spaced mass ratios, in [2, 1000000] (too few can step over a pair of roots). Note the
+    order: omega first, then alpha and alpha0."""
     shape, (o, a, a0) = _broadcast(omega=omega, alpha=alpha, alpha0=alpha0)
     return _granseg.marginal_mu_primary(o, a, a0, case, dim, mu_min, mu_max, points).reshape(shape)
 
@@ -93,9 +95,12 @@ def profiles(
     paths): temperature (units of T-), density (units of the mean), impurity_fraction
     (n0/n over N0/N), the Case I noise_intensity xi^2 or the Case II flow_velocity, at positions
     y (default 31 from -h/2 to h/2), with chi, lambda and the pressure."""
-    ys = np.linspace(-h / 2, h / 2, 31) if y is None else np.ascontiguousarray(np.asarray(y, dtype=np.float64).ravel())
+    y = np.linspace(-h / 2, h / 2, 31) if y is None else np.asarray(y, dtype=np.float64)
+    ys = np.ascontiguousarray(y.ravel())
     out = dict(_granseg.profiles(ys, float(alpha), float(alpha0), float(mu), float(omega), case, dim, t_ratio, h))
-    out["y"] = ys
+    # The arrays take the shape of y (a scalar y gives 0-d arrays).
+    out = {k: (v.reshape(y.shape) if isinstance(v, np.ndarray) and v.shape == ys.shape else v) for k, v in out.items()}
+    out["y"] = y
     return out
 
 
@@ -115,7 +120,23 @@ def _merge(base: Dict[str, Any], extra: Mapping[str, Any]) -> Dict[str, Any]:
         elif isinstance(v, Mapping) and isinstance(out.get(k), dict):
             out[k] = _merge(out[k], v)
         else:
-            out[k] = dict(v) if isinstance(v, Mapping) else v
+            out[k] = _merge({}, v) if isinstance(v, Mapping) else v
+    return out
+
+
+def _plain(settings: Mapping[str, Any], prefix: str = "") -> Dict[str, Any]:
+    """The settings with NumPy scalars as Python numbers; a NaN or infinite number is a
+    ValueError naming its key (JSON cannot carry it)."""
+    out: Dict[str, Any] = {}
+    for k, v in settings.items():
+        key = f"{prefix}{k}"
+        if isinstance(v, Mapping):
+            v = _plain(v, key + ".")
+        elif isinstance(v, np.generic):
+            v = v.item()
+        if isinstance(v, float) and not np.isfinite(v):
+            raise ValueError(f"{key} = {v} is not a finite number")
+        out[k] = v
     return out
 
 
@@ -147,26 +168,38 @@ class Result:
 
     def dataframe(self):
         """The profiles as a pandas DataFrame (pandas must be installed)."""
-        import pandas as pd
-
+        try:
+            import pandas as pd
+        except ImportError as e:
+            raise ImportError("Result.dataframe needs pandas: pip install pandas") from e
         return pd.DataFrame(self.profiles)
 
     def __repr__(self) -> str:
-        return f"Result(chi={self.chi:.5f} ± {self.chi_err:.5f}, lambda={self.lambda_:.5f} ± {self.lambda_err:.5f})"
+        def show(x: Optional[float]) -> str:
+            return "None" if x is None else f"{x:.5f}"
+
+        return (
+            f"Result(chi={show(self.chi)} ± {show(self.chi_err)}, "
+            f"lambda={show(self.lambda_)} ± {show(self.lambda_err)})"
+        )
 
 
 class Simulation:
     """A DSMC or MD run with the settings of the TOML input (`granseg run --help` lists the
     keys), given as a dict, as keyword arguments (nested dicts or dotted keys such as
     ``**{"gas.alpha": 0.9}``), or from a TOML file with `Simulation.from_toml`. The settings are
-    validated at once (ValueError naming the key, value and allowed range)."""
+    validated at once (ValueError naming the key, value and allowed range); what only building
+    the system can tell (MD: the particles fit, the box holds three cells) is checked by
+    `run`."""
 
     def __init__(self, settings: Optional[Mapping[str, Any]] = None, **kwargs: Any):
-        self.settings = _merge(dict(settings or {}), kwargs)
+        """`settings` as the TOML input's tables (dotted keys allowed), updated by `kwargs`."""
+        self.settings = _plain(_merge(_merge({}, settings or {}), kwargs))
         _granseg.validate(json.dumps(self.settings))
 
     @classmethod
     def from_toml(cls, path: str) -> "Simulation":
+        """The settings of a `granseg run` input file."""
         if sys.version_info >= (3, 11):
             import tomllib
         else:  # pragma: no cover
@@ -176,21 +209,35 @@ class Simulation:
 
     def run(self, callback: Optional[Callable[[int, int], Optional[bool]]] = None, progress: bool = False) -> Result:
         """Run to the end. `callback(done, total)` is called a few times a second with the
-        gas collisions done and planned; returning False stops the run. `progress=True`
-        prints a progress line. The GIL is released while the engine runs; Ctrl-C stops the
-        run and raises KeyboardInterrupt."""
+        gas collisions done and planned; returning False stops the run (RuntimeError "the
+        run was cancelled"), and an exception it raises stops the run and is raised again.
+        `progress=True` prints a progress line. The GIL is released while the engine runs;
+        Ctrl-C stops the run (at the end of the current sampling block or warmup tenth) and
+        raises KeyboardInterrupt. Returns a `Result`."""
         cb = callback
         if progress:
             def cb(done: int, total: int) -> Optional[bool]:  # noqa: E306
                 print(f"\r{100 * done / max(total, 1):5.1f}% of {total} collisions", end="", file=sys.stderr)
                 return callback(done, total) if callback else None
-        summary, prof, snapshots = _granseg.run(json.dumps(self.settings), cb)
-        if progress:
-            print(file=sys.stderr)
+        try:
+            summary, prof, snapshots = _granseg.run(json.dumps(self.settings), cb)
+        finally:
+            if progress:
+                print(file=sys.stderr)
         return Result(json.loads(summary), dict(prof), list(snapshots))
 
 
 def sweep(settings: List[Mapping[str, Any]]) -> List[Result]:
-    """Run many simulations (each a settings dict as for `Simulation`) on all cores."""
-    texts = [json.dumps(Simulation(s).settings) for s in settings]
+    """Run many simulations (a list of settings dicts as for `Simulation`) on all cores; the
+    Results in the same order. Every entry is validated first (a ValueError names the entry,
+    ``settings[k]``); a run that fails raises its error, naming its entry, once all have ended;
+    Ctrl-C stops them all and raises KeyboardInterrupt."""
+    if isinstance(settings, Mapping):
+        raise TypeError("sweep takes a list of settings dicts, not one dict")
+    texts = []
+    for k, s in enumerate(settings):
+        try:
+            texts.append(json.dumps(Simulation(s).settings))
+        except ValueError as e:
+            raise ValueError(f"settings[{k}]: {e}") from None
     return [Result(json.loads(s), dict(p), list(f)) for s, p, f in _granseg.sweep(texts)]

@@ -9,10 +9,11 @@ use granseg_theory::diffusion::{CollisionFrequencies, DiffusionCoefficients, The
 use granseg_theory::shear::{GasShear, TracerShear};
 use granseg_theory::{lambda_at, marginal_mu, Case, Dim, LtuProfile, MarginalScan, Mechanics, TheoryError};
 use numpy::{PyArray1, PyReadonlyArray1};
-use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Mutex;
 
 /// Large arrays on transparent huge pages (`granseg_core::memory`).
 #[global_allocator]
@@ -271,8 +272,18 @@ fn usf<'py>(py: Python<'py>, alpha: f64, alpha0: f64, mu: f64, omega: f64, dim: 
 }
 
 /// Validate a settings JSON text (the keys of the TOML input): the parameters or ValueError.
+/// The settings (JSON from Python) read as the TOML input they stand for, so that an error
+/// quotes the offending `key = value` rather than a position in the JSON text.
 fn parameters(settings: &str) -> PyResult<Parameters> {
-    let config: Config = serde_json::from_str(settings).map_err(|e| value_error(format!("settings: {e}")))?;
+    let value: serde_json::Value = serde_json::from_str(settings).map_err(|e| value_error(format!("settings: {e}")))?;
+    let text = toml::to_string(&value).map_err(|e| value_error(format!("settings: {e}")))?;
+    let config = Config::from_toml(&text).map_err(|e| {
+        if e.text.is_empty() {
+            value_error(format!("settings: {}", e.message))
+        } else {
+            value_error(format!("settings: `{}`: {}", e.text, e.message))
+        }
+    })?;
     Parameters::new(&config).map_err(value_error)
 }
 
@@ -282,32 +293,23 @@ fn validate(settings: &str) -> PyResult<String> {
     Ok(parameters(settings)?.config.to_toml())
 }
 
-/// Calls the Python callback (with the GIL) and watches for Ctrl-C.
+/// Calls the Python callback (with the GIL); `cancel` is also set by Ctrl-C (`watch`).
 struct PyObserver {
     callback: Option<Py<PyAny>>,
     cancel: AtomicBool,
-    interrupted: AtomicBool,
+    /// The exception the callback raised, raised again when the run has stopped.
+    error: Mutex<Option<PyErr>>,
 }
 
 impl Observer for PyObserver {
     fn progress(&self, done: u64, total: u64, _phase: &str) {
-        Python::attach(|py| {
-            if py.check_signals().is_err() {
+        let Some(cb) = &self.callback else { return };
+        Python::attach(|py| match cb.call1(py, (done, total)) {
+            Ok(r) if r.extract::<bool>(py).ok() == Some(false) => self.cancel.store(true, Ordering::Relaxed),
+            Ok(_) => {}
+            Err(e) => {
+                self.error.lock().expect("callback error slot").get_or_insert(e);
                 self.cancel.store(true, Ordering::Relaxed);
-                self.interrupted.store(true, Ordering::Relaxed);
-                return;
-            }
-            if let Some(cb) = &self.callback {
-                match cb.call1(py, (done, total)) {
-                    Ok(r) if r.extract::<bool>(py).ok() == Some(false) => self.cancel.store(true, Ordering::Relaxed),
-                    Ok(_) => {}
-                    Err(e) => {
-                        if e.is_instance_of::<PyKeyboardInterrupt>(py) {
-                            self.interrupted.store(true, Ordering::Relaxed);
-                        }
-                        self.cancel.store(true, Ordering::Relaxed);
-                    }
-                }
             }
         });
     }
@@ -315,6 +317,29 @@ impl Observer for PyObserver {
     fn cancelled(&self) -> bool {
         self.cancel.load(Ordering::Relaxed)
     }
+}
+
+/// Run `work` on a thread of its own while this (Python's main) thread watches for Ctrl-C
+/// without the GIL: signals are seen only here, not on the engine's threads. On Ctrl-C,
+/// `cancel` is set (the engines stop at their next check) and KeyboardInterrupt is returned
+/// once `work` has ended.
+fn watch<T: Send>(py: Python<'_>, cancel: &AtomicBool, work: impl FnOnce() -> T + Send) -> PyResult<T> {
+    std::thread::scope(|scope| {
+        let handle = scope.spawn(work);
+        let mut interrupt = None;
+        while !handle.is_finished() {
+            py.detach(|| std::thread::sleep(std::time::Duration::from_millis(50)));
+            if let Err(e) = py.check_signals() {
+                cancel.store(true, Ordering::Relaxed);
+                interrupt.get_or_insert(e);
+            }
+        }
+        let out = handle.join().expect("the run's thread panicked");
+        match interrupt {
+            Some(e) => Err(e),
+            None => Ok(out),
+        }
+    })
 }
 
 /// What a run gives Python: summary JSON, profiles dict of arrays, snapshot dicts.
@@ -325,20 +350,25 @@ type RunResult<'py> = (String, Bound<'py, PyDict>, Vec<Bound<'py, PyDict>>);
 #[pyo3(signature = (settings, callback=None))]
 fn run<'py>(py: Python<'py>, settings: &str, callback: Option<Py<PyAny>>) -> PyResult<RunResult<'py>> {
     let params = parameters(settings)?;
+    if let Some(cb) = &callback {
+        if !cb.bind(py).is_callable() {
+            return Err(PyTypeError::new_err(
+                "callback must be callable as callback(done, total)",
+            ));
+        }
+    }
     let observer = PyObserver {
         callback,
         cancel: AtomicBool::new(false),
-        interrupted: AtomicBool::new(false),
+        error: Mutex::new(None),
     };
-    let outcome = py.detach(|| Run::new(&params).and_then(|r| r.execute(&observer)));
-    let outcome = match outcome {
-        Ok(o) => o,
-        Err(RunError::Cancelled) if observer.interrupted.load(Ordering::Relaxed) => {
-            return Err(PyKeyboardInterrupt::new_err("the run was interrupted"))
-        }
-        Err(e) => return Err(run_error(e)),
-    };
-    result(py, &outcome)
+    let outcome = watch(py, &observer.cancel, || {
+        Run::new(&params).and_then(|r| r.execute(&observer))
+    })?;
+    if let Some(e) = observer.error.lock().expect("callback error slot").take() {
+        return Err(e);
+    }
+    result(py, &outcome.map_err(run_error)?)
 }
 
 fn result<'py>(py: Python<'py>, o: &granseg_sim::Outcome) -> PyResult<RunResult<'py>> {
@@ -412,22 +442,32 @@ fn profile_dict<'py>(py: Python<'py>, a: &granseg_core::analysis::Analysis) -> P
 #[pyfunction]
 fn sweep<'py>(py: Python<'py>, settings: Vec<String>) -> PyResult<Vec<RunResult<'py>>> {
     use rayon::prelude::*;
-    let params: Vec<Parameters> = settings.iter().map(|s| parameters(s)).collect::<PyResult<_>>()?;
-    struct Silent;
-    impl Observer for Silent {
+    let params: Vec<Parameters> = settings
+        .iter()
+        .enumerate()
+        .map(|(k, s)| parameters(s).map_err(|e| value_error(format!("settings[{k}]: {}", e.value(py)))))
+        .collect::<PyResult<_>>()?;
+    /// Silent, stopped by Ctrl-C.
+    struct Stoppable<'a>(&'a AtomicBool);
+    impl Observer for Stoppable<'_> {
         fn progress(&self, _: u64, _: u64, _: &str) {}
         fn message(&self, _: &str) {}
+        fn cancelled(&self) -> bool {
+            self.0.load(Ordering::Relaxed)
+        }
     }
-    let outcomes: Vec<Result<granseg_sim::Outcome, RunError>> = py.detach(|| {
+    let cancel = AtomicBool::new(false);
+    let outcomes: Vec<Result<granseg_sim::Outcome, RunError>> = watch(py, &cancel, || {
         params
             .par_iter()
-            .map(|p| Run::new(p).and_then(|r| r.execute(&Silent)))
+            .map(|p| Run::new(p).and_then(|r| r.execute(&Stoppable(&cancel))))
             .collect()
-    });
+    })?;
     outcomes
         .into_iter()
-        .map(|o| {
-            let o = o.map_err(run_error)?;
+        .enumerate()
+        .map(|(k, o)| {
+            let o = o.map_err(|e| value_error(format!("settings[{k}]: {e}")))?;
             result(py, &o)
         })
         .collect()

@@ -8,7 +8,10 @@ shortest round-trip floats, so 1e-14 relative is a loose bound).
 import json
 import os
 import pathlib
+import signal
 import subprocess
+import threading
+import time
 
 import numpy as np
 import pytest
@@ -116,6 +119,51 @@ def test_bad_settings_and_stopping():
     # A callback that returns False stops the run.
     with pytest.raises(RuntimeError, match="cancelled"):
         granseg.Simulation(TINY, **{"run.sample": 2000}).run(callback=lambda done, total: False)
+
+
+def test_settings_errors_name_the_key():
+    with pytest.raises(ValueError, match=r"settings: `particles = 1.5`: invalid type"):
+        granseg.Simulation(TINY, **{"run.particles": 1.5})
+    with pytest.raises(ValueError, match="gas.alpha = nan is not a finite number"):
+        granseg.Simulation(TINY, **{"gas.alpha": float("nan")})
+    # NumPy scalars are numbers, and dotted keys work inside a dict too.
+    s = granseg.Simulation({**TINY, "gas.alpha": np.float64(0.8)}, **{"run.particles": np.int64(3000)})
+    assert s.settings["gas"] == {"alpha": 0.8} and s.settings["run"]["particles"] == 3000
+    with pytest.raises(TypeError, match="a list of settings dicts"):
+        granseg.sweep(TINY)
+    with pytest.raises(ValueError, match=r"settings\[1\]: gas.alpha = 1.5 is outside"):
+        granseg.sweep([TINY, dict(TINY, gas={"alpha": 1.5})])
+
+
+def test_callback_errors_and_ctrl_c_stop_the_run():
+    def fail(done, total):
+        raise ZeroDivisionError("from the callback")
+
+    with pytest.raises(ZeroDivisionError, match="from the callback"):
+        granseg.Simulation(TINY).run(callback=fail)
+    with pytest.raises(TypeError, match="callback must be callable"):
+        granseg.Simulation(TINY).run(callback=5)
+    # Ctrl-C half a second into a run of ~30 s stops it at its next check (a tenth of the
+    # warmup, ~1 s here) and raises KeyboardInterrupt.
+    long = granseg.Simulation(TINY, run={"particles": 20000, "warmup": 1000, "sample": 1000})
+    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+    start = time.monotonic()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        long.run()
+    assert time.monotonic() - start < 15
+
+
+def test_short_md_run_without_error_bars_prints():
+    r = granseg.Simulation(TINY, engine="md", run={"particles": 2000, "warmup": 2, "sample": 6}).run()
+    assert r.chi_err is None and "± None" in repr(r)
+
+
+def test_profiles_take_the_shape_of_y():
+    assert granseg.profiles(0.9, 0.9, 2.0, 1.0, y=[[0.0, 1.0], [2.0, 3.0]])["temperature"].shape == (2, 2)
+    assert granseg.profiles(0.9, 0.9, 2.0, 1.0, y=0.0)["temperature"].shape == ()
+    with pytest.raises(ValueError, match=r"points = 1000000000000 is outside the allowed range \[2, 1000000\]"):
+        granseg.marginal_mu(1.0, 0.9, 0.7, points=10**12)
 
 
 def test_sweep_on_all_cores():

@@ -153,7 +153,7 @@ pub struct MarginalArgs {
     /// Upper end of the scan.
     #[arg(long, default_value_t = 100.0, allow_hyphen_values = true)]
     pub mu_max: f64,
-    /// Log-spaced scan points (neighbours are refined by Brent's method).
+    /// Log-spaced scan points, in [2, 1000000] (neighbours are refined by Brent's method).
     #[arg(long, default_value_t = 400, allow_hyphen_values = true)]
     pub points: usize,
     #[command(flatten)]

@@ -52,11 +52,12 @@ impl MarginalScan {
                 range: "(mu_min, inf)",
             });
         }
-        if points < 2 {
+        // At most a million: ~0.5 s a curve, where more only takes longer.
+        if !(2..=1_000_000).contains(&points) {
             return Err(TheoryError::OutOfRange {
                 name: "points",
                 value: points as f64,
-                range: "[2, inf)",
+                range: "[2, 1000000]",
             });
         }
         Ok(MarginalScan { mu_min, mu_max, points })
