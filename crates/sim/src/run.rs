@@ -238,10 +238,11 @@ fn execute(params: &Parameters, engines: Vec<Box<dyn Replica>>, observer: &dyn O
     let mut snapshots = Vec::new();
     std::thread::scope(|scope| {
         let (counter, done_flag) = (&counter, &done);
-        scope.spawn(move || {
+        // Woken at the end (`unpark`), so that a run does not wait out the last 200 ms.
+        let reporter = scope.spawn(move || {
             while !done_flag.load(Ordering::Relaxed) {
                 observer.progress(counter.load(Ordering::Relaxed), total, "running");
-                std::thread::sleep(Duration::from_millis(200));
+                std::thread::park_timeout(Duration::from_millis(200));
             }
         });
         match params.walls {
@@ -271,6 +272,7 @@ fn execute(params: &Parameters, engines: Vec<Box<dyn Replica>>, observer: &dyn O
             driver.snapshot(&mut snapshots);
         }
         done.store(true, Ordering::Relaxed);
+        reporter.thread().unpark();
     });
     if observer.cancelled() {
         return Err(RunError::Cancelled);
