@@ -271,9 +271,9 @@ fn usf<'py>(py: Python<'py>, alpha: f64, alpha0: f64, mu: f64, omega: f64, dim: 
     Ok(dict)
 }
 
-/// Validate a settings JSON text (the keys of the TOML input): the parameters or ValueError.
-/// The settings (JSON from Python) read as the TOML input they stand for, so that an error
-/// quotes the offending `key = value` rather than a position in the JSON text.
+/// The parameters of a settings JSON text (the keys of the TOML input), or ValueError. The
+/// JSON is read as the TOML input it stands for, so that an error quotes the offending
+/// `key = value` rather than a position in the JSON text.
 fn parameters(settings: &str) -> PyResult<Parameters> {
     let value: serde_json::Value = serde_json::from_str(settings).map_err(|e| value_error(format!("settings: {e}")))?;
     let text = toml::to_string(&value).map_err(|e| value_error(format!("settings: {e}")))?;
