@@ -145,13 +145,19 @@ def test_callback_errors_and_ctrl_c_stop_the_run():
         granseg.Simulation(TINY).run(callback=5)
     # Ctrl-C half a second into a run of ~30 s stops it at its next check (a tenth of the
     # warmup, ~1 s here) and raises KeyboardInterrupt.
+    # Python's own SIGINT handler, also where the test runs in the background (a shell starts
+    # background jobs with SIGINT ignored, and Python then installs none).
     long = granseg.Simulation(TINY, run={"particles": 20000, "warmup": 1000, "sample": 1000})
-    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
-    start = time.monotonic()
-    timer.start()
-    with pytest.raises(KeyboardInterrupt):
-        long.run()
-    assert time.monotonic() - start < 15
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+        start = time.monotonic()
+        timer.start()
+        with pytest.raises(KeyboardInterrupt):
+            long.run()
+        assert time.monotonic() - start < 15
+    finally:
+        signal.signal(signal.SIGINT, before)
 
 
 def test_short_md_run_without_error_bars_prints():
