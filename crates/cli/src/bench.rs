@@ -19,7 +19,8 @@ pub enum BenchCommand {
     /// sampling while timed. Reports particle steps and collisions per second.
     Dsmc(DsmcBenchArgs),
     /// Event-driven MD on one core: an elastic periodic cube of hard spheres at packing
-    /// fraction phi. Reports events and collisions per second.
+    /// fraction phi. Reports events and collisions per second, and the growth of the time per
+    /// collision with N (against the smallest N measured at that phi).
     Md(MdBenchArgs),
 }
 
@@ -386,10 +387,27 @@ fn md(args: &MdBenchArgs) -> Result<()> {
             "events_per_second",
             "collisions_per_second",
             "events_per_collision",
+            "cost_growth",
         ],
     );
-    for (phi, n, es, cs, per) in rows {
-        t.push(vec![phi.into(), Cell::Int(n as i64), es.into(), cs.into(), per.into()]);
+    // The time per collision against that at the smallest N of the same phi (the growth of
+    // the cost with N: cache misses, as the event order visits particles at random).
+    let smallest = |phi: f64| {
+        rows.iter()
+            .filter(|r| r.0 == phi)
+            .min_by_key(|r| r.1)
+            .map_or(f64::NAN, |r| r.3)
+    };
+    for &(phi, n, es, cs, per) in &rows {
+        let growth = smallest(phi) / cs;
+        t.push(vec![
+            phi.into(),
+            Cell::Int(n as i64),
+            es.into(),
+            cs.into(),
+            per.into(),
+            growth.into(),
+        ]);
     }
     emit(&t, args.format, "granseg bench md")
 }

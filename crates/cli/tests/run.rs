@@ -322,8 +322,16 @@ fn bench_json(engine: &str) -> Value {
 #[test]
 fn bench_md_reports_throughput() {
     let v = bench_json("md");
-    assert!(v["events_per_second"].as_f64().unwrap() > 0.0);
-    assert!(v["collisions_per_second"].as_f64().unwrap() > 0.0);
+    let (events, collisions) = (
+        v["events_per_second"].as_f64().unwrap(),
+        v["collisions_per_second"].as_f64().unwrap(),
+    );
+    assert!(events > 0.0 && collisions > 0.0);
+    // The columns are consistent: events per collision is the ratio of the two rates, and the
+    // cost growth of the only (so smallest) N is 1.
+    let per = v["events_per_collision"].as_f64().unwrap();
+    assert!((events / collisions / per - 1.0).abs() < 1e-12, "{v}");
+    assert_eq!(v["cost_growth"].as_f64(), Some(1.0), "{v}");
 }
 
 /// An --out that cannot be a folder (a file, or under one) is bad input for every command
