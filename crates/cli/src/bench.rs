@@ -269,7 +269,7 @@ fn dsmc(args: &DsmcBenchArgs) -> Result<()> {
             (cs / SPARTA_COLLISIONS).into(),
         ]);
     }
-    emit(&t, args.format, "granseg bench dsmc")
+    emit(&t, args.format, &crate::command_line())
 }
 
 /// Print a benchmark table: aligned text, or JSON (one object for one row, else an array).
@@ -284,12 +284,7 @@ fn emit(t: &Table, format: Format, command: &str) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());
     }
-    t.write(
-        &mut std::io::stdout().lock(),
-        Format::Table,
-        command,
-        "per second of one core",
-    )?;
+    t.write(&mut std::io::stdout().lock(), format, command, "per second of one core")?;
     Ok(())
 }
 
@@ -409,5 +404,5 @@ fn md(args: &MdBenchArgs) -> Result<()> {
             growth.into(),
         ]);
     }
-    emit(&t, args.format, "granseg bench md")
+    emit(&t, args.format, &crate::command_line())
 }

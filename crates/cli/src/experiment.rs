@@ -1,7 +1,7 @@
 //! `granseg experiment`: the laboratory estimate of VGK14 sec. V, formula by formula, with
 //! the paper's rounded estimates beside the exact values. SI units.
 
-use crate::table::Format;
+use crate::table::{Cell, Format, Table};
 use crate::UsageError;
 use anyhow::Result;
 use clap::Args;
@@ -127,6 +127,61 @@ fn estimate(a: &ExperimentArgs) -> Result<Estimate> {
     })
 }
 
+/// The estimate as one CSV row, after `#` lines with the version, the command and the units.
+fn write_csv(e: &Estimate) -> Result<()> {
+    let mut t = Table::new(
+        "laboratory estimate of VGK14 sec. V",
+        vec![
+            "sigma",
+            "mass",
+            "alpha",
+            "phi",
+            "b",
+            "mean_free_path",
+            "height",
+            "volume",
+            "particles",
+            "exact_mean_free_path",
+            "exact_height",
+            "exact_particles",
+            "angular_frequency",
+            "gamma_over_g",
+            "speed",
+            "steel_mass_from_density",
+        ],
+    );
+    t.push(
+        [
+            e.sigma,
+            e.mass,
+            e.alpha,
+            e.phi,
+            e.b,
+            e.lambda,
+            e.height,
+            e.volume,
+            e.particles,
+            e.lambda_exact,
+            e.height_exact,
+            e.particles_exact,
+            e.omega,
+            e.gamma,
+            e.speed,
+            e.steel_mass_from_density,
+        ]
+        .into_iter()
+        .map(Cell::from)
+        .collect(),
+    );
+    t.write(
+        &mut std::io::stdout().lock(),
+        Format::Csv,
+        &crate::command_line(),
+        "SI units (m, kg, s; angular_frequency in rad/s, gamma_over_g and b dimensionless)",
+    )?;
+    Ok(())
+}
+
 pub fn run(a: &ExperimentArgs) -> Result<()> {
     let e = estimate(a)?;
     if a.format == Format::Json {
@@ -143,6 +198,9 @@ pub fn run(a: &ExperimentArgs) -> Result<()> {
         });
         println!("{}", serde_json::to_string_pretty(&v)?);
         return Ok(());
+    }
+    if a.format == Format::Csv {
+        return write_csv(&e);
     }
     println!("Laboratory estimate of VGK14 sec. V (SI units)");
     println!(

@@ -81,7 +81,7 @@ impl std::fmt::Display for UsageError {
 impl std::error::Error for UsageError {}
 
 /// The command line as typed, for the CSV headers.
-fn command_line() -> String {
+pub fn command_line() -> String {
     let mut words: Vec<String> = std::env::args().skip(1).collect();
     words.insert(0, "granseg".into());
     words.join(" ")

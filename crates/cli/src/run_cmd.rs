@@ -173,6 +173,10 @@ pub fn run(args: &RunArgs) -> Result<()> {
         Err(granseg_sim::RunError::Analysis { error, profiles }) => {
             let path = args.out.join("profiles.csv");
             output::write_unanalysed_profiles(&path, &params, &profiles, &error.to_string())?;
+            // What an earlier run left beside it would not belong to these profiles.
+            for stale in ["summary.json", "snapshots.xyz"] {
+                let _ = std::fs::remove_file(args.out.join(stale));
+            }
             return Err(UsageError(format!(
                 "{}: {error} (the unanalysed profiles are in {})",
                 args.input.display(),

@@ -101,6 +101,9 @@ fn unanalysable_samples_keep_their_profiles() {
         + "[md]\nimpurities = 1\n[output]\nblocks = 2\n";
     std::fs::write(&input, text).unwrap();
     let out = dir.join("out");
+    // A summary an earlier run left there must not stay beside the new profiles.
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("summary.json"), "{}").unwrap();
     let o = granseg(&[
         "run",
         input.to_str().unwrap(),
@@ -121,7 +124,7 @@ fn unanalysable_samples_keep_their_profiles() {
     let rows: Vec<&str> = csv.lines().filter(|l| !l.starts_with('#')).skip(1).collect();
     assert_eq!(rows.len(), 40);
     assert!(rows.iter().all(|r| r.ends_with(",0")), "no bin is bulk");
-    assert!(!out.join("summary.json").exists());
+    assert!(!out.join("summary.json").exists(), "the earlier summary was removed");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -362,6 +365,50 @@ fn an_out_path_that_cannot_be_a_folder_is_bad_input() {
         }
     }
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `--format csv` of bench and experiment is CSV after `#` lines naming the version, the
+/// command and the units.
+#[test]
+fn bench_and_experiment_csv_have_header_lines() {
+    for args in [
+        &[
+            "bench",
+            "md",
+            "--particles",
+            "1000",
+            "--seconds",
+            "0.05",
+            "--format",
+            "csv",
+        ][..],
+        &[
+            "bench",
+            "dsmc",
+            "--particles",
+            "1000",
+            "--seconds",
+            "0.05",
+            "--format",
+            "csv",
+        ],
+        &["experiment", "--format", "csv"],
+    ] {
+        let o = granseg(args);
+        assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+        let text = String::from_utf8_lossy(&o.stdout);
+        let head: Vec<&str> = text.lines().filter(|l| l.starts_with('#')).collect();
+        assert!(head.iter().any(|l| l.starts_with("# granseg ")), "{args:?}: {text}");
+        assert!(
+            head.iter().any(|l| l.starts_with("# command: granseg ")),
+            "{args:?}: {text}"
+        );
+        assert!(head.iter().any(|l| l.starts_with("# units: ")), "{args:?}: {text}");
+        let rows: Vec<&str> = text.lines().filter(|l| !l.starts_with('#')).collect();
+        let columns = rows[0].split(',').count();
+        assert!(columns > 3 && rows.len() == 2, "{args:?}: {text}");
+        assert_eq!(rows[1].split(',').count(), columns, "{args:?}: {text}");
+    }
 }
 
 /// Bad benchmark arguments are refused before anything runs: one line naming the option, the

@@ -63,7 +63,8 @@ pub fn write_profiles(path: &Path, params: &Parameters, analysis: &Analysis) -> 
 }
 
 /// `profiles.csv` of a run whose samples could not be analysed (`why`, in a header line): the
-/// same columns, no bin marked as bulk, NaN where a bin saw no particle.
+/// same columns, no bin marked as bulk (a bin no impurity visited has n0 = 0, and T0 and chi
+/// are then 0 too: read them with n0).
 pub fn write_unanalysed_profiles(
     path: &Path,
     params: &Parameters,

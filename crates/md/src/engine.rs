@@ -1469,9 +1469,10 @@ impl granseg_core::Replica for Md {
         vec![
             ("events", self.events as f64),
             ("tc_collisions", self.tc_collisions as f64),
-            ("box_x", self.length[0]),
-            ("box_y", self.length[1]),
-            ("box_z", self.length[2]),
+            // In σ, unlike the summary's lengths in mean free paths: the names say so.
+            ("box_x_sigma", self.length[0]),
+            ("box_y_sigma", self.length[1]),
+            ("box_z_sigma", self.length[2]),
             ("cells_x", self.cells[0] as f64),
             ("cells_y", self.cells[1] as f64),
             ("cells_z", self.cells[2] as f64),

@@ -396,9 +396,6 @@ fn summary(
         "particles": params.particles,
         "impurities": match params.engine { Engine::Dsmc => params.dsmc.impurities, Engine::Md => params.md.impurities },
         "replicas": params.replicas,
-        "cells": params.dsmc.cells,
-        "time_step": params.dsmc.time_step,
-        "time_step_mean_free_times": params.dsmc.time_step_mft,
         "simulated_time": driver.engines[0].time(),
         "collisions": collisions,
         "impurity_collisions": impurity_collisions,
@@ -408,6 +405,11 @@ fn summary(
     });
     summary[work_name] = json!(work);
     summary[rate_name] = json!(work / wall_seconds);
+    if params.engine == Engine::Dsmc {
+        summary["cells"] = json!(params.dsmc.cells);
+        summary["time_step"] = json!(params.dsmc.time_step);
+        summary["time_step_mean_free_times"] = json!(params.dsmc.time_step_mft);
+    }
     if params.engine == Engine::Md {
         summary["packing_fraction"] = json!(params.md.phi);
         // The MD runs do work in events; give the DSMC-named key too, for uniform tables.
