@@ -248,4 +248,10 @@ fn print_summary(s: &serde_json::Value, out: &Path) {
         num("collisions_per_second")
     );
     println!("wrote   {}/profiles.csv, {}/summary.json", out.display(), out.display());
+    if s["chi_err"].is_null() || s["lambda_err"].is_null() {
+        eprintln!(
+            "warning: no error bars: they need at least 4 sampling blocks in which every bulk bin saw an \
+             impurity; sample longer, or give more output.blocks or impurities"
+        );
+    }
 }

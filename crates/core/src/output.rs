@@ -144,7 +144,7 @@ pub fn write_summary(path: &Path, summary: &serde_json::Value) -> io::Result<()>
     })
 }
 
-/// `snapshots.xyz`: one extended-XYZ frame per snapshot, as OVITO and ASE read it. The comment
+/// `snapshots.xyz`: one extended-XYZ frame per snapshot, as OVITO reads it. The comment
 /// line holds the cell (`Lattice`, `Origin`: y from −L_y/2), the periodic axes (`pbc`), the
 /// time and the units; each particle line is species (G gas, I impurity), position,
 /// velocity and radius. In d = 2 the cell's third vector is a unit length along z.
