@@ -486,6 +486,24 @@ impl Md {
         }
     }
 
+    /// The starting flow u_x at height y: between moving walls (Case II) the steady state's
+    /// profile, u_x linear in T (linear in y between walls at one temperature), as the DSMC
+    /// engine starts; 0 between walls at rest and in a periodic box. Started at rest, the shear
+    /// flow took longer to grow than a short warmup, whose calibration then saw little heating.
+    fn start_flow(&self, y: f64) -> f64 {
+        match self.setup.boundary {
+            Boundary::Walls { bottom, top } => {
+                let share = if bottom.temperature != top.temperature {
+                    (self.start_temperature(y) - bottom.temperature) / (top.temperature - bottom.temperature)
+                } else {
+                    y / self.length[1] + 0.5
+                };
+                bottom.speed + (top.speed - bottom.speed) * share
+            }
+            Boundary::Periodic => 0.0,
+        }
+    }
+
     /// The starting temperature at height y: between walls, the uniform-heat-flux profile
     /// (T^{3/2} linear in y, FORMULAS.md sec. 5) that the steady state has; otherwise 1.
     fn start_temperature(&self, y: f64) -> f64 {
@@ -558,10 +576,12 @@ impl Md {
                     wanted,
                 });
             }
-            let scale = (self.start_temperature(self.p[i].r[1]) / self.kinds[kind as usize].mass).sqrt();
+            let y = self.p[i].r[1];
+            let scale = (self.start_temperature(y) / self.kinds[kind as usize].mass).sqrt();
             for k in 0..d {
                 self.p[i].v[k] = scale * normal(&mut self.rng);
             }
+            self.p[i].v[0] += self.start_flow(y);
         }
         Ok(())
     }
@@ -1529,6 +1549,50 @@ mod tests {
     /// every kick) are those of predicting each particle on its own against its whole block:
     /// the same partner, and the same time but for the last bits (the pair's time is computed
     /// from the other side).
+    /// Between walls moving at U− = −2 and U+ = +2 at one temperature, the gas starts with
+    /// the Couette profile u_x = 4y/L_y: over the upper quarter of the box (~750 of 3000
+    /// particles, thermal spread 1 per component) its mean is 1.5, to 4 standard errors ~0.15.
+    #[test]
+    fn moving_walls_start_the_flow_profile() {
+        let wall = |speed| Wall {
+            temperature: 1.0,
+            speed,
+        };
+        let md = Md::new(MdSetup {
+            dim: Dim::Three,
+            gas: 3000,
+            impurities: 1,
+            phi: 0.05,
+            height: Some(20.0),
+            boundary: Boundary::Walls {
+                bottom: wall(-2.0),
+                top: wall(2.0),
+            },
+            alpha: 0.9,
+            alpha0: 0.9,
+            mu: 1.0,
+            omega: 1.0,
+            impurity_alpha: None,
+            tc: 1e-5,
+            cell_occupancy: 0.6,
+            kicks: None,
+            mean_free_path: 1.0,
+            sample_interval: f64::INFINITY,
+            seed: 4,
+            stream: 0,
+        })
+        .expect("placement");
+        let quarter = 0.25 * md.length[1];
+        let upper: Vec<f64> = md.p.iter().filter(|p| p.r[1] > quarter).map(|p| p.v[0]).collect();
+        let mean = upper.iter().sum::<f64>() / upper.len() as f64;
+        let tolerance = 4.0 / (upper.len() as f64).sqrt();
+        assert!(
+            (mean - 1.5).abs() < tolerance,
+            "mean u_x {mean} over {} particles",
+            upper.len()
+        );
+    }
+
     #[test]
     fn predicting_all_at_once_equals_predicting_each() {
         for (dim, seed) in [(Dim::Three, 1), (Dim::Two, 2)] {
