@@ -87,6 +87,12 @@ fn a_tiny_run_writes_profiles_and_summary() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// TINY as an MD input of 500 gas particles.
+fn tiny_md() -> String {
+    TINY.replace("engine = \"dsmc\"", "engine = \"md\"")
+        .replace("particles = 2000", "particles = 500")
+}
+
 /// Samples that cannot be analysed (here one impurity in 40 bins, most of which it never
 /// visits) are bad input, exit code 2, but the run's profiles are kept: profiles.csv with
 /// the reason in its header and no bin marked as bulk.
@@ -94,11 +100,7 @@ fn a_tiny_run_writes_profiles_and_summary() {
 fn unanalysable_samples_keep_their_profiles() {
     let dir = scratch("unanalysed");
     let input = dir.join("in.toml");
-    let text = TINY
-        .replace("engine = \"dsmc\"", "engine = \"md\"")
-        .replace("particles = 2000", "particles = 500")
-        .replace("sample = 10", "sample = 2")
-        + "[md]\nimpurities = 1\n[output]\nblocks = 2\n";
+    let text = tiny_md().replace("sample = 10", "sample = 2") + "[md]\nimpurities = 1\n[output]\nblocks = 2\n";
     std::fs::write(&input, text).unwrap();
     let out = dir.join("out");
     // A summary an earlier run left there must not stay beside the new profiles.
@@ -132,10 +134,7 @@ fn unanalysable_samples_keep_their_profiles() {
 fn md_snapshots_are_extended_xyz_frames() {
     let dir = scratch("xyz");
     let input = dir.join("in.toml");
-    let text = TINY
-        .replace("engine = \"dsmc\"", "engine = \"md\"")
-        .replace("particles = 2000", "particles = 500")
-        + "[md]\nimpurities = 50\n[output]\nblocks = 3\nsnapshots = true\n";
+    let text = tiny_md() + "[md]\nimpurities = 50\n[output]\nblocks = 3\nsnapshots = true\n";
     std::fs::write(&input, text).unwrap();
     let out = dir.join("out");
     let o = granseg(&["run", input.to_str().unwrap(), "--out", out.to_str().unwrap()]);
