@@ -75,6 +75,15 @@ fn parallel_serial_and_resumed_sweeps_agree() {
     let rows = results(&serial);
     assert_eq!(rows.len(), 1 + 4, "header + 2 mass ratios x 2 cases");
     assert_eq!(rows, results(&parallel));
+    // Each row's seed is the one its point ran with (its summary.json).
+    let header: Vec<&str> = rows[0].split(',').collect();
+    let column = |name: &str| header.iter().position(|c| *c == name).unwrap();
+    for row in &rows[1..] {
+        let cells: Vec<&str> = row.split(',').collect();
+        let summary = serial.join("points").join(cells[column("id")]).join("summary.json");
+        let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(summary).unwrap()).unwrap();
+        assert_eq!(cells[column("seed")], summary["seed"].to_string());
+    }
     // An interrupted sweep: half of the points done (one shard), then the whole sweep again.
     sweep(&input, &resumed, &["--shard", "0/2"]);
     assert_eq!(results(&resumed).len(), 1 + 2);

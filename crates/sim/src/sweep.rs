@@ -385,8 +385,9 @@ pub fn merge(points: &[Point], dir: &Path) -> std::io::Result<Vec<Option<serde_j
 }
 
 /// The columns of `results.csv`.
-pub const RESULT_COLUMNS: [&str; 21] = [
+pub const RESULT_COLUMNS: [&str; 22] = [
     "id",
+    "seed",
     "engine",
     "case",
     "dim",
@@ -419,6 +420,11 @@ fn write_results(path: &Path, points: &[Point], summaries: &[Option<serde_json::
         writeln!(w, "# {}", granseg_core::UNITS)?;
         writeln!(
             w,
+            "# seed: the point's own seed (hashed from the sweep seed and the point's values); \
+             points/<id>/profiles.csv echoes the point's whole input"
+        )?;
+        writeln!(
+            w,
             "# chi_theory, lambda_theory: the kinetic theory for the point's case (empty: none)"
         )?;
         let mut csv = csv::Writer::from_writer(w);
@@ -429,6 +435,7 @@ fn write_results(path: &Path, points: &[Point], summaries: &[Option<serde_json::
             let m = &p.params.mechanics;
             csv.write_record([
                 p.id.clone(),
+                p.params.seed.to_string(),
                 p.params.engine.name().to_string(),
                 p.params.case.name().to_string(),
                 m.dim.get().to_string(),
