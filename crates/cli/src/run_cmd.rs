@@ -54,8 +54,8 @@ Optional tables (defaults in brackets, then the allowed range):
             snapshots [false; MD only: DIR/snapshots.xyz, extended XYZ for OVITO, a frame
             of replica 0 at the start of sampling and after each block]
 
-Writes DIR/profiles.csv (one row per bin, # header lines with the input, seed, version and
-units) and DIR/summary.json (chi, lambda with errors, the theory's values, uniformity checks,
+Writes DIR/profiles.csv (one row per bin, # header lines with the input as given and with
+every default filled in, seed, version and units) and DIR/summary.json (chi, lambda with errors, the theory's values, uniformity checks,
 throughput). Reduced units: sigma = m = 1, temperatures in units of T-, lengths in mean free
 paths. Examples: the examples/ folder holds one input per case.";
 

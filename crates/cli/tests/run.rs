@@ -87,6 +87,69 @@ fn a_tiny_run_writes_profiles_and_summary() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// The data rows of a profiles.csv, and its resolved input (the `#   ` lines after the
+/// "# resolved input" line).
+fn rows_and_resolved(csv: &str) -> (Vec<&str>, String) {
+    let rows = csv.lines().filter(|l| !l.starts_with('#')).collect();
+    let resolved = csv
+        .lines()
+        .skip_while(|l| !l.starts_with("# resolved input"))
+        .skip(1)
+        .map_while(|l| l.strip_prefix("#   "))
+        .collect::<Vec<_>>()
+        .join("\n");
+    (rows, resolved)
+}
+
+/// The resolved input echoed in profiles.csv is complete and runs the same simulation: the
+/// same profiles to the last digit, for DSMC and MD (Case II with the calibrated walls).
+#[test]
+fn the_resolved_input_runs_the_same_simulation() {
+    let dir = scratch("resolved");
+    let md_case_ii = tiny_md().replace("case = \"I\"", "case = \"II\"") + "[md]\nimpurities = 250\n";
+    for (name, text) in [("dsmc", TINY.to_string()), ("md", md_case_ii)] {
+        let input = dir.join(format!("{name}.toml"));
+        std::fs::write(&input, &text).unwrap();
+        let first = dir.join(format!("{name}-first"));
+        let o = granseg(&[
+            "run",
+            input.to_str().unwrap(),
+            "--out",
+            first.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let csv = std::fs::read_to_string(first.join("profiles.csv")).unwrap();
+        let (rows, resolved) = rows_and_resolved(&csv);
+        for key in ["replicas = 2", "bins = 40", "blocks = 10", &format!("[{name}]")] {
+            assert!(
+                resolved.contains(key),
+                "{name}: resolved input lacks {key}:\n{resolved}"
+            );
+        }
+        let summary: Value =
+            serde_json::from_str(&std::fs::read_to_string(first.join("summary.json")).unwrap()).unwrap();
+        assert_eq!(summary["resolved"]["run"]["replicas"], 2);
+
+        let again = dir.join(format!("{name}-resolved.toml"));
+        std::fs::write(&again, &resolved).unwrap();
+        let second = dir.join(format!("{name}-second"));
+        let o = granseg(&[
+            "run",
+            again.to_str().unwrap(),
+            "--out",
+            second.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let csv_again = std::fs::read_to_string(second.join("profiles.csv")).unwrap();
+        let (rows_again, resolved_again) = rows_and_resolved(&csv_again);
+        assert_eq!(rows_again, rows, "{name}: the same profiles");
+        assert_eq!(resolved_again, resolved, "{name}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// TINY as an MD input of 500 gas particles.
 fn tiny_md() -> String {
     TINY.replace("engine = \"dsmc\"", "engine = \"md\"")

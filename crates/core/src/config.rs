@@ -21,12 +21,17 @@ pub struct Config {
     pub impurity: ImpurityConfig,
     pub geometry: GeometryConfig,
     pub run: RunConfig,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "is_unset")]
     pub dsmc: DsmcConfig,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "is_unset")]
     pub md: MdConfig,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "is_unset")]
     pub output: OutputConfig,
+}
+
+/// A table none of whose keys is set (not echoed).
+fn is_unset<T: Default + PartialEq>(table: &T) -> bool {
+    *table == T::default()
 }
 
 fn default_dim() -> u32 {

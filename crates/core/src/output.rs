@@ -56,7 +56,8 @@ pub const PROFILE_COLUMNS: [&str; 20] = [
     "in_bulk",
 ];
 
-/// `profiles.csv`: `#` lines (title, version, seed, units, the input TOML), then one row per bin.
+/// `profiles.csv`: `#` lines (title, version, seed, units, the input TOML as given and
+/// resolved), then one row per bin.
 pub fn write_profiles(path: &Path, params: &Parameters, analysis: &Analysis) -> io::Result<()> {
     let bulk = analysis.bulk.first..=analysis.bulk.last;
     write_profile_rows(path, params, &analysis.profiles, Some(&bulk), None)
@@ -101,6 +102,13 @@ fn write_profile_rows(
         )?;
         writeln!(w, "# input:")?;
         for line in params.config.to_toml().lines() {
+            writeln!(w, "#   {line}")?;
+        }
+        writeln!(
+            w,
+            "# resolved input (every default filled in; without the leading \"#   \" a valid input that runs the same simulation):"
+        )?;
+        for line in params.resolved().to_toml().lines() {
             writeln!(w, "#   {line}")?;
         }
         let mut csv = csv::Writer::from_writer(w);

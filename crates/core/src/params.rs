@@ -2,7 +2,7 @@
 //! defaults filled in, derived quantities computed. An engine never sees an invalid value.
 
 use crate::analysis::MIN_BULK_BINS;
-use crate::config::Config;
+use crate::config::{Config, DsmcConfig, GasConfig, GeometryConfig, ImpurityConfig, MdConfig, OutputConfig, RunConfig};
 use granseg_theory::{Case, Dim, Mechanics};
 use std::fmt;
 
@@ -282,6 +282,73 @@ impl Parameters {
     pub fn dim(&self) -> Dim {
         self.mechanics.dim
     }
+
+    /// The input with every default filled in: a complete, valid input that runs the same
+    /// simulation to the last bit (echoed in the outputs beside the input as given). Only the
+    /// engine's own table is kept; Case II wall speeds left to the calibration stay unset (the
+    /// calibration finds them again the same way).
+    pub fn resolved(&self) -> Config {
+        let m = &self.mechanics;
+        let (u_plus, u_minus) = match self.walls {
+            WallSpeeds::Fixed { u_plus, u_minus } => (Some(u_plus), Some(u_minus)),
+            WallSpeeds::AtRest | WallSpeeds::Calibrated { .. } => (None, None),
+        };
+        let whole = |x: usize| u32::try_from(x).expect("validated counts fit in u32");
+        let (d, md) = (&self.dsmc, &self.md);
+        let o = &self.output;
+        Config {
+            engine: self.engine.name().to_string(),
+            dim: m.dim.get(),
+            case: self.case.name().to_string(),
+            seed: self.seed,
+            gas: GasConfig { alpha: m.alpha },
+            impurity: ImpurityConfig {
+                alpha0: m.alpha0,
+                mu: m.mu,
+                omega: m.omega,
+            },
+            geometry: GeometryConfig {
+                h: self.h,
+                t_ratio: self.t_ratio,
+                u_plus,
+                u_minus,
+            },
+            run: RunConfig {
+                particles: self.particles as u64,
+                warmup: self.warmup,
+                sample: self.sample,
+                replicas: Some(whole(self.replicas)),
+            },
+            dsmc: match self.engine {
+                Engine::Dsmc => DsmcConfig {
+                    impurities: Some(d.impurities as u64),
+                    cells: Some(whole(d.cells)),
+                    time_step: Some(d.time_step_mft),
+                    forcing_memory: Some(whole(d.forcing_memory)),
+                },
+                Engine::Md => DsmcConfig::default(),
+            },
+            md: match self.engine {
+                Engine::Md => MdConfig {
+                    phi: Some(md.phi),
+                    impurities: Some(md.impurities as u64),
+                    impurity_alpha: md.impurity_alpha,
+                    tc: Some(md.tc),
+                    cell_occupancy: Some(md.cell_occupancy),
+                    kick_interval: Some(md.kick_interval),
+                    sample_interval: Some(md.sample_interval),
+                },
+                Engine::Dsmc => MdConfig::default(),
+            },
+            output: OutputConfig {
+                bins: Some(whole(o.bins)),
+                bulk_exclusion: Some(o.bulk_exclusion),
+                blocks: Some(whole(o.blocks)),
+                sample_every: Some(whole(o.sample_every)),
+                snapshots: Some(o.snapshots),
+            },
+        }
+    }
 }
 
 fn wall_speeds(
@@ -523,6 +590,72 @@ sample = 1000
         match p.walls {
             WallSpeeds::Calibrated { initial_difference } => assert!((initial_difference - 11.1).abs() < 0.1),
             w => panic!("{w:?}"),
+        }
+    }
+
+    /// The resolved input is complete (every optional key set, but for the wall speeds the
+    /// calibration finds and the MD impurity restitution whose absence means "pass through"),
+    /// survives TOML, and gives the same parameters again.
+    #[test]
+    fn the_resolved_input_gives_the_same_parameters() {
+        let configs = [
+            config(|_| {}),
+            config(|c| {
+                c.case = "I".into();
+                c.dim = 2;
+                c.dsmc.cells = Some(40);
+                c.output.bulk_exclusion = Some(1.5);
+            }),
+            config(|c| {
+                c.engine = "md".into();
+                c.run.particles = 3000;
+                c.geometry.u_plus = Some(4.0);
+                c.geometry.u_minus = Some(-4.5);
+                c.md.impurity_alpha = Some(0.8);
+                c.dsmc.cells = Some(40);
+            }),
+            config(|c| {
+                c.engine = "md".into();
+                c.case = "none".into();
+                c.md.phi = Some(0.02);
+                c.output.snapshots = Some(true);
+            }),
+        ];
+        for c in configs {
+            let p = Parameters::new(&c).unwrap();
+            let resolved = p.resolved();
+            let text = resolved.to_toml();
+            assert_eq!(Config::from_toml(&text).unwrap(), resolved, "{text}");
+            let again = Parameters::new(&resolved).unwrap();
+            // The other engine's settings are not echoed (they may be set, and unused).
+            let unused = match p.engine {
+                Engine::Dsmc => Parameters {
+                    md: p.md,
+                    ..again.clone()
+                },
+                Engine::Md => Parameters {
+                    dsmc: p.dsmc,
+                    ..again.clone()
+                },
+            };
+            assert_eq!(
+                Parameters {
+                    config: c.clone(),
+                    ..unused
+                },
+                p,
+                "{text}"
+            );
+            assert_eq!(again.resolved(), resolved);
+            // Only the engine's own table, with every key.
+            let (own, other) = match p.engine {
+                Engine::Dsmc => ("[dsmc]", "[md]"),
+                Engine::Md => ("[md]", "[dsmc]"),
+            };
+            assert!(text.contains(own) && !text.contains(other), "{text}");
+            assert!(text.contains("replicas = 2") && text.contains("bins = "), "{text}");
+            let walls_set = matches!(p.walls, WallSpeeds::Fixed { .. });
+            assert_eq!(text.contains("u_plus"), walls_set, "{text}");
         }
     }
 

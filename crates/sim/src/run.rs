@@ -366,6 +366,7 @@ fn summary(
         "seed": params.seed,
         "units": granseg_core::UNITS,
         "input": params.config,
+        "resolved": params.resolved(),
         "chi": finite(a.chi),
         "chi_err": finite(a.chi_err),
         "lambda": finite(a.lambda),
