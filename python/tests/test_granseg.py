@@ -27,11 +27,18 @@ def cli(*args):
     return out.stdout
 
 
+def cli_rows(*args):
+    """The rows of a theory command's JSON document (beside them: version, command, units)."""
+    document = json.loads(cli(*args))
+    assert "sigma = m = 1" in document["units"]
+    return document["rows"]
+
+
 @pytest.mark.parametrize("case", ["I", "II"])
 @pytest.mark.parametrize("dim", [2, 3])
 def test_theory_equals_cli(case, dim):
-    rows = json.loads(cli("theory", "lambda", "--alpha", "0.5:1:6", "--alpha0", "0.7,0.9", "--mu", "0.5,2",
-                          "--omega", "1.5", "--case", case, "--dim", str(dim), "--format", "json"))
+    rows = cli_rows("theory", "lambda", "--alpha", "0.5:1:6", "--alpha0", "0.7,0.9", "--mu", "0.5,2",
+                    "--omega", "1.5", "--case", case, "--dim", str(dim), "--format", "json")
     a = np.array([r["alpha"] for r in rows])
     a0 = np.array([r["alpha0"] for r in rows])
     mu = np.array([r["mu"] for r in rows])
@@ -42,13 +49,13 @@ def test_theory_equals_cli(case, dim):
 
 
 def test_coefficients_and_marginal_equal_cli():
-    rows = json.loads(cli("theory", "coefficients", "--alpha", "0.8", "--alpha0", "0.6", "--mu", "3", "--omega", "2",
-                          "--case", "I", "--thermostat", "printed", "--format", "json"))
+    rows = cli_rows("theory", "coefficients", "--alpha", "0.8", "--alpha0", "0.6", "--mu", "3", "--omega", "2",
+                    "--case", "I", "--thermostat", "printed", "--format", "json")
     c = granseg.diffusion_coefficients(0.8, 0.6, 3.0, 2.0, case="I", thermostat="printed")
     for key in ["nu1", "nu4", "nu7", "d0", "dt", "d", "lambda"]:
         assert c[key] == pytest.approx(rows[0][key], rel=1e-14)
-    rows = json.loads(cli("theory", "marginal", "--alpha", "0.9", "--alpha0", "0.7", "--omega", "0.5,1,2",
-                          "--case", "II", "--format", "json"))
+    rows = cli_rows("theory", "marginal", "--alpha", "0.9", "--alpha0", "0.7", "--omega", "0.5,1,2",
+                    "--case", "II", "--format", "json")
     mu_c = granseg.marginal_mu(np.array([0.5, 1.0, 2.0]), 0.9, 0.7, case="II")
     np.testing.assert_allclose(mu_c, [r["mu_c"] for r in rows], rtol=1e-14)
 

@@ -1,5 +1,5 @@
 //! One result table, written as an aligned text table, CSV with `#` header lines, or JSON
-//! (an array of objects, one per row).
+//! (an object with the version, command and units, and the rows as an array of objects).
 
 use clap::ValueEnum;
 use serde_json::{Map, Value};
@@ -12,7 +12,8 @@ pub enum Format {
     Table,
     /// Comma-separated values preceded by `#` lines (version, command, units).
     Csv,
-    /// An array of objects, one per row; numbers at full precision, null where undefined.
+    /// An object with the version, command, title and units, and the rows as an array of
+    /// objects (`rows`); numbers at full precision, null where undefined.
     Json,
 }
 
@@ -149,8 +150,8 @@ impl Table {
             Format::Table => self.write_text(out),
             Format::Csv => self.write_csv(out, command, units),
             Format::Json => {
-                serde_json::to_writer_pretty(&mut *out, &self.json_rows())?;
-                writeln!(out)
+                let rows = Value::from(self.json_rows());
+                write_json_document(out, &self.title, command, units, "rows", rows)
             }
         }
     }
@@ -195,6 +196,28 @@ impl Table {
         }
         writer.flush()
     }
+}
+
+/// A theory result as JSON: what the CSV header lines say (title, version, source, command,
+/// units),
+/// then the data under `key`.
+pub fn write_json_document(
+    out: &mut dyn Write,
+    title: &str,
+    command: &str,
+    units: &str,
+    key: &str,
+    data: Value,
+) -> std::io::Result<()> {
+    let mut document = Map::new();
+    document.insert("title".into(), title.into());
+    document.insert("granseg_version".into(), env!("CARGO_PKG_VERSION").into());
+    document.insert("source".into(), "kinetic theory of VGK14, PRE 89, 052206".into());
+    document.insert("command".into(), command.into());
+    document.insert("units".into(), units.into());
+    document.insert(key.into(), data);
+    serde_json::to_writer_pretty(&mut *out, &document)?;
+    writeln!(out)
 }
 
 #[cfg(test)]

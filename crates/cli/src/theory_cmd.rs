@@ -2,7 +2,7 @@
 
 use crate::figures;
 use crate::output::write_atomically;
-use crate::table::{Cell, Format, Table, UNITS};
+use crate::table::{write_json_document, Cell, Format, Table, UNITS};
 use crate::values;
 use crate::UsageError;
 use anyhow::Result;
@@ -455,7 +455,8 @@ pub fn marginal_rows(
     Ok(t)
 }
 
-const PROFILE_UNITS: &str = "y in mean free paths lambda of the mean density (d = 3: 1/(sqrt(2) pi n sigma^2), d = 2: \
+const PROFILE_UNITS: &str =
+    "sigma = m = 1 (gas); y in mean free paths lambda of the mean density (d = 3: 1/(sqrt(2) pi n sigma^2), d = 2: \
 1/(2 sqrt(2) n sigma)); T in units of T-; n in units of the mean density; n0/n in units of N0/N; xi^2 in units of \
 (T-/m)^(3/2)/lambda; u_x in units of sqrt(T-/m) with the walls at -/+ (U+ - U-)/2";
 
@@ -504,19 +505,25 @@ fn profile_data(p: &ProfileArgs) -> Result<Vec<ProfileData>> {
 
 fn profile(out: &mut dyn Write, p: &ProfileArgs, command: &str) -> Result<()> {
     let data = profile_data(p)?;
+    let title = format!(
+        "uniform-heat-flux profiles, T+/T- = {}, h = {} mean free paths (noise_or_flow: xi^2 for Case I, u_x for Case II)",
+        p.t_ratio, p.h
+    );
     if p.point.common.format == Format::Json {
         let objects: Vec<serde_json::Value> = data.iter().map(profile_json).collect();
-        serde_json::to_writer_pretty(&mut *out, &objects)?;
-        writeln!(out)?;
+        write_json_document(out, &title, command, PROFILE_UNITS, "rows", objects.into())?;
         return Ok(());
     }
     let mut t = Table::new(
-        format!(
-            "uniform-heat-flux profiles, T+/T- = {}, h = {} mean free paths (noise_or_flow: xi^2 for Case I, u_x for Case II)",
-            p.t_ratio, p.h
-        ),
+        title,
         columns(&[
-            "chi", "lambda", "y", "temperature", "density", "impurity_fraction", "noise_or_flow",
+            "chi",
+            "lambda",
+            "y",
+            "temperature",
+            "density",
+            "impurity_fraction",
+            "noise_or_flow",
         ]),
     );
     for d in &data {
@@ -552,7 +559,6 @@ fn profile_json(d: &ProfileData) -> serde_json::Value {
         "chi": Cell::from(d.chi).to_json(), "lambda": Cell::from(d.lambda).to_json(),
         "pressure": d.pressure,
         "wall_speed_difference": d.wall_speed_difference,
-        "units": PROFILE_UNITS,
         "y": d.y, "temperature": d.temperature, "density": d.density,
         "impurity_fraction": d.impurity_fraction,
     });
@@ -576,8 +582,8 @@ fn run_figures(out: &mut dyn Write, f: &FiguresArgs, command: &str) -> Result<()
                 .iter()
                 .map(|(stem, t)| (stem.to_string(), serde_json::Value::from(t.json_rows())))
                 .collect();
-            serde_json::to_writer_pretty(&mut *out, &object)?;
-            writeln!(out)?;
+            let title = "the theory lines of Figs. 1-4: one array of rows per table (the CSV files of --out)";
+            write_json_document(out, title, command, UNITS, "tables", object.into())?;
         }
         format => {
             for (i, (_, table)) in tables.iter().enumerate() {

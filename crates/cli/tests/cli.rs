@@ -23,13 +23,16 @@ fn stdout_ok(args: &[&str]) -> String {
     String::from_utf8(out.stdout).unwrap()
 }
 
+/// The rows of a theory command's JSON, after checking that the document says what the CSV
+/// header lines say: version, source, the command itself and the units.
 fn json(args: &[&str]) -> Vec<Value> {
-    let text = stdout_ok(args);
-    serde_json::from_str::<Value>(&text)
-        .unwrap()
-        .as_array()
-        .unwrap()
-        .clone()
+    let document: Value = serde_json::from_str(&stdout_ok(args)).unwrap();
+    assert_eq!(document["granseg_version"], env!("CARGO_PKG_VERSION"));
+    assert!(document["source"].as_str().unwrap().contains("VGK14"));
+    assert_eq!(document["command"], format!("granseg {}", args.join(" ")));
+    assert!(document["units"].as_str().unwrap().contains("sigma = m = 1"));
+    assert!(!document["title"].as_str().unwrap().is_empty());
+    document["rows"].as_array().unwrap().clone()
 }
 
 const SUBCOMMANDS: [&str; 5] = ["chi", "lambda", "coefficients", "marginal", "profile"];
@@ -40,7 +43,7 @@ fn every_subcommand_in_every_format() {
         for format in ["table", "csv", "json"] {
             let text = stdout_ok(&["theory", sub, "--format", format]);
             match format {
-                "json" => assert!(serde_json::from_str::<Value>(&text).is_ok(), "{sub}"),
+                "json" => assert!(!json(&["theory", sub, "--format", format]).is_empty(), "{sub}"),
                 "csv" => {
                     let mut lines = text.lines();
                     assert!(lines.next().unwrap().starts_with("# "), "{sub}");
@@ -125,7 +128,9 @@ fn figures_print_and_write_csv() {
     }
     let dir = std::env::temp_dir().join(format!("granseg-figures-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    stdout_ok(&["theory", "figures", "--out", dir.to_str().unwrap(), "--format", "json"]);
+    let text = stdout_ok(&["theory", "figures", "--out", dir.to_str().unwrap(), "--format", "json"]);
+    let document: Value = serde_json::from_str(&text).unwrap();
+    assert!(document["units"].as_str().unwrap().contains("sigma = m = 1"));
     for stem in [
         "fig1_chi",
         "fig2_lambda_alpha",
@@ -135,7 +140,9 @@ fn figures_print_and_write_csv() {
     ] {
         let csv = std::fs::read_to_string(dir.join(format!("{stem}.csv"))).unwrap();
         assert!(csv.starts_with("# Fig."), "{stem}");
-        assert!(csv.lines().filter(|l| !l.starts_with('#')).count() > 10, "{stem}");
+        let rows = csv.lines().filter(|l| !l.starts_with('#')).count();
+        assert!(rows > 10, "{stem}");
+        assert_eq!(document["tables"][stem].as_array().unwrap().len(), rows - 1, "{stem}");
     }
     let leftovers = std::fs::read_dir(&dir)
         .unwrap()
