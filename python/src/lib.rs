@@ -27,7 +27,7 @@ fn value_error(e: impl std::fmt::Display) -> PyErr {
 /// built, samples that cannot be analysed), RuntimeError otherwise.
 fn run_error(e: RunError) -> PyErr {
     match e {
-        RunError::Setup(_) | RunError::Analysis { .. } => value_error(e),
+        RunError::Setup(_) | RunError::Analysis { .. } | RunError::Checkpoint(_) => value_error(e),
         RunError::Cancelled => PyRuntimeError::new_err(e.to_string()),
     }
 }

@@ -68,6 +68,18 @@ enum Command {
     Bench(bench::BenchCommand),
 }
 
+/// The user stopped the command (Ctrl-C or SIGTERM): what was kept, and exit code 130.
+#[derive(Debug)]
+pub struct Interrupted(pub String);
+
+impl std::fmt::Display for Interrupted {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Interrupted {}
+
 /// Bad input from the user: reported on one line with exit code 2.
 #[derive(Debug)]
 pub struct UsageError(pub String);
@@ -108,6 +120,10 @@ fn main() -> ExitCode {
         {
             eprintln!("error: {e:#}");
             ExitCode::from(2)
+        }
+        Err(e) if e.downcast_ref::<Interrupted>().is_some() => {
+            eprintln!("{e:#}");
+            ExitCode::from(130)
         }
         Err(e) => {
             eprintln!("error: {e:#}");

@@ -1,15 +1,18 @@
 //! `granseg run input.toml --out DIR`: one simulation, its profiles and its summary.
 
-use crate::UsageError;
+use crate::{Interrupted, UsageError};
 use anyhow::Result;
 use clap::Args;
 use granseg_core::{output, Config, Parameters};
-use granseg_sim::Observer;
+use granseg_sim::{Checkpoint, Observer};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::Instant;
+
+/// The checkpoint's file name in the output folder.
+pub const CHECKPOINT: &str = "checkpoint.bin";
 
 pub const RUN_HELP: &str = "\
 The input is a TOML file; unknown keys are errors. The keys, their meaning and allowed
@@ -57,7 +60,13 @@ Optional tables (defaults in brackets, then the allowed range):
 Writes DIR/profiles.csv (one row per bin, # header lines with the input as given and with
 every default filled in, seed, version and units) and DIR/summary.json (chi, lambda with errors, the theory's values, uniformity checks,
 throughput). Reduced units: sigma = m = 1, temperatures in units of T-, lengths in mean free
-paths. Examples: the examples/ folder holds one input per case.";
+paths. Examples: the examples/ folder holds one input per case.
+
+Checkpoint and restart: while it runs, DIR/checkpoint.bin holds the whole state (saved at most
+once a minute, at the end, and when stopped). Ctrl-C or SIGTERM stops the run at the end of
+the current tenth of the warmup or sampling block (exit code 130; Ctrl-C twice quits at once);
+the same command then resumes it and ends with the numbers of an uninterrupted run. A finished
+run removes the checkpoint; a checkpoint of another input in DIR is an error.";
 
 #[derive(Debug, Args)]
 #[command(after_long_help = RUN_HELP)]
@@ -81,6 +90,26 @@ pub fn load(path: &Path) -> Result<Parameters> {
     let text = std::fs::read_to_string(path).map_err(|e| UsageError(format!("{name}: {e}")))?;
     let config = Config::from_toml(&text).map_err(|e| UsageError(format!("{name}: {e}")))?;
     Parameters::new(&config).map_err(|e| UsageError(format!("{name}: {e}")).into())
+}
+
+/// Set by the first Ctrl-C (or SIGTERM): the run stops at the end of its current stretch.
+static STOP: AtomicBool = AtomicBool::new(false);
+
+/// The first Ctrl-C asks the run to stop at the end of its current stretch (its checkpoint
+/// then holds everything done); a second one quits at once.
+fn stop_on_interrupt() {
+    let installed = ctrlc::set_handler(|| {
+        if STOP.swap(true, Ordering::Relaxed) {
+            eprintln!("interrupted again: quitting now (the checkpoint holds the work up to its last save)");
+            std::process::exit(130);
+        }
+        eprintln!(
+            "interrupted: stopping at the end of the current stretch of the run and saving its \
+             checkpoint (Ctrl-C again to quit at once)"
+        );
+    });
+    // Only one handler per process (a second `run` in the same process keeps the first).
+    let _ = installed;
 }
 
 /// Progress on a terminal, log lines every 10% otherwise.
@@ -137,6 +166,10 @@ impl Observer for Reporter {
             None => {}
         }
     }
+
+    fn cancelled(&self) -> bool {
+        STOP.load(Ordering::Relaxed)
+    }
 }
 
 pub fn run(args: &RunArgs) -> Result<()> {
@@ -147,7 +180,9 @@ pub fn run(args: &RunArgs) -> Result<()> {
         }
         rayon::ThreadPoolBuilder::new().num_threads(t).build_global().ok();
     }
-    let prepared = granseg_sim::Run::new(&params).map_err(|e| UsageError(format!("{}: {e}", args.input.display())))?;
+    let checkpoint = Checkpoint::at(args.out.join(CHECKPOINT));
+    let prepared = granseg_sim::Run::with_checkpoint(&params, checkpoint.clone())
+        .map_err(|e| UsageError(format!("{}: {e}", args.input.display())))?;
     let fresh = crate::output::create_out(&args.out)?;
     let reporter = Reporter::new(args.quiet);
     if !args.quiet {
@@ -155,6 +190,14 @@ pub fn run(args: &RunArgs) -> Result<()> {
             reporter.message(&format!("input: {line}"));
         }
     }
+    if let Some(stage) = prepared.resumed_at() {
+        reporter.message(&format!(
+            "resuming from {}: {} done",
+            checkpoint.path().display(),
+            stage.describe(&params)
+        ));
+    }
+    stop_on_interrupt();
     if let Some(table) = unused_table(&params) {
         reporter.message(&format!(
             "warning: [{table}] is not used by engine = \"{}\" (its values were checked all the same)",
@@ -173,6 +216,8 @@ pub fn run(args: &RunArgs) -> Result<()> {
         Err(granseg_sim::RunError::Analysis { error, profiles }) => {
             let path = args.out.join("profiles.csv");
             output::write_unanalysed_profiles(&path, &params, &profiles, &error.to_string())?;
+            // The run is complete: resuming it would end the same way.
+            checkpoint.remove()?;
             // What an earlier run left beside it would not belong to these profiles.
             for stale in ["summary.json", "snapshots.xyz"] {
                 let _ = std::fs::remove_file(args.out.join(stale));
@@ -184,12 +229,22 @@ pub fn run(args: &RunArgs) -> Result<()> {
             ))
             .into());
         }
+        Err(granseg_sim::RunError::Cancelled) if checkpoint.path().exists() => {
+            return Err(Interrupted(format!(
+                "interrupted: the work done is kept in {}; the same command goes on from there",
+                checkpoint.path().display()
+            ))
+            .into());
+        }
         Err(other) => {
             if fresh {
                 // Nothing was written into it: leave no empty folder behind.
                 std::fs::remove_dir(&args.out).ok();
             }
-            return Err(other.into());
+            return Err(match other {
+                granseg_sim::RunError::Cancelled => Interrupted("interrupted before anything was done".into()).into(),
+                other => other.into(),
+            });
         }
     };
     output::write_profiles(&args.out.join("profiles.csv"), &params, &outcome.analysis)?;
@@ -197,6 +252,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
     if !outcome.snapshots.is_empty() {
         output::write_snapshots(&args.out.join("snapshots.xyz"), &params, &outcome.snapshots)?;
     }
+    checkpoint.remove()?;
     print_summary(&outcome.summary, &args.out);
     Ok(())
 }

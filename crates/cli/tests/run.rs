@@ -150,6 +150,93 @@ fn the_resolved_input_runs_the_same_simulation() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// SIGTERM (as Ctrl-C's SIGINT) stops a run at the end of its current sampling block with
+/// exit code 130 and its checkpoint in the output folder; the same command then goes on
+/// from it and ends with the profiles of a run that was never stopped, and removes the
+/// checkpoint. A checkpoint of another input in the folder is bad input.
+#[test]
+fn an_interrupted_run_resumes_from_its_checkpoint() {
+    use std::io::{BufRead, BufReader};
+    let dir = scratch("interrupted");
+    // About 2 s of sampling in 10 blocks on one core.
+    let text = TINY
+        .replace("sample = 10", "sample = 400")
+        .replace("particles = 2000", "particles = 5000");
+    let input = dir.join("in.toml");
+    std::fs::write(&input, &text).unwrap();
+    let (whole, parts) = (dir.join("whole"), dir.join("parts"));
+    let o = granseg(&["run", input.to_str().unwrap(), "--out", whole.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        !whole.join("checkpoint.bin").exists(),
+        "a finished run removes its checkpoint"
+    );
+
+    let mut child = Command::new(env!("CARGO_BIN_EXE_granseg"))
+        .args(["run", input.to_str().unwrap(), "--out", parts.to_str().unwrap()])
+        .stderr(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut log = BufReader::new(child.stderr.take().unwrap()).lines();
+    for line in log.by_ref() {
+        if line.unwrap().contains("warmup done, sampling") {
+            break;
+        }
+    }
+    let killed = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let rest: Vec<String> = log.map(Result::unwrap).collect();
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130), "{rest:?}");
+    assert!(
+        rest.iter().any(|l| l.contains("interrupted: the work done is kept in")),
+        "{rest:?}"
+    );
+    assert!(!parts.join("profiles.csv").exists());
+    std::fs::copy(parts.join("checkpoint.bin"), dir.join("saved.bin")).unwrap();
+
+    let o = granseg(&["run", input.to_str().unwrap(), "--out", parts.to_str().unwrap()]);
+    let log = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{log}");
+    assert!(
+        log.contains("resuming from") && log.contains("sampling blocks done"),
+        "{log}"
+    );
+    assert!(!parts.join("checkpoint.bin").exists());
+    let rows = |dir: &PathBuf| {
+        let csv = std::fs::read_to_string(dir.join("profiles.csv")).unwrap();
+        csv.lines()
+            .filter(|l| !l.starts_with('#'))
+            .map(String::from)
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(
+        rows(&parts),
+        rows(&whole),
+        "the resumed run's profiles are the whole run's"
+    );
+
+    // The checkpoint of this input is refused by another one, with the difference named.
+    std::fs::write(&input, text.replace("alpha = 0.9", "alpha = 0.7")).unwrap();
+    let other = dir.join("other");
+    std::fs::create_dir(&other).unwrap();
+    std::fs::copy(dir.join("saved.bin"), other.join("checkpoint.bin")).unwrap();
+    let o = granseg(&["run", input.to_str().unwrap(), "--out", other.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.contains("is the checkpoint of a run of another input (`[gas] alpha = 0.7` in this input"),
+        "{stderr}"
+    );
+    assert_eq!(std::fs::read_dir(&other).unwrap().count(), 1, "nothing written");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// TINY as an MD input of 500 gas particles.
 fn tiny_md() -> String {
     TINY.replace("engine = \"dsmc\"", "engine = \"md\"")

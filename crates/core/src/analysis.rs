@@ -391,7 +391,7 @@ pub fn analyse(merged: &Block, replicas: &[Vec<Block>], ctx: &Context) -> Result
 /// both per unit area and time between the centres of the first and last bulk bins. In the
 /// uniform-heat-flux state they are equal (VGK14 eq. qbal); their difference is the change
 /// of q_y across the bulk.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct EnergyBalance {
     pub heating: f64,
     pub cooling: f64,

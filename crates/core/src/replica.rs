@@ -1,6 +1,7 @@
 //! What the driver needs of an engine replica (DSMC or MD).
 
 use crate::sampler::Block;
+use serde::{Deserialize, Serialize};
 use std::sync::atomic::AtomicU64;
 
 /// One independent replica of a simulation.
@@ -27,11 +28,14 @@ pub trait Replica: Send {
     fn snapshot(&self) -> Option<Snapshot> {
         None
     }
+    /// The whole state (RNG included) as bytes, for a checkpoint: the engine's own `restore`
+    /// of them goes on exactly as this replica would have.
+    fn save(&self) -> Vec<u8>;
 }
 
 /// One particle of a snapshot: kind (0 = gas, 1 = impurity), radius, position and velocity
 /// (σ and √(T−/m) units).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SnapshotParticle {
     pub kind: u8,
     pub radius: f64,
@@ -40,7 +44,7 @@ pub struct SnapshotParticle {
 }
 
 /// The particles of one replica at one time.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Snapshot {
     /// Time in mean free times τ̄ since the start.
     pub time: f64,

@@ -650,4 +650,16 @@ impl granseg_core::Replica for Dsmc {
     fn extra(&self) -> Vec<(&'static str, f64)> {
         vec![("steps", self.steps as f64)]
     }
+    fn save(&self) -> Vec<u8> {
+        postcard::to_stdvec(self).expect("a DSMC replica always serialises")
+    }
+}
+
+impl Dsmc {
+    /// A replica from the bytes of [`granseg_core::Replica::save`]. The cell sort that is not
+    /// saved is rebuilt by the next step from the positions, so the replica goes on exactly
+    /// as the saved one would have.
+    pub fn restore(bytes: &[u8]) -> Result<Self, postcard::Error> {
+        postcard::from_bytes(bytes)
+    }
 }

@@ -1501,6 +1501,18 @@ impl granseg_core::Replica for Md {
     fn snapshot(&self) -> Option<granseg_core::Snapshot> {
         Some(Md::snapshot(self))
     }
+    fn save(&self) -> Vec<u8> {
+        postcard::to_stdvec(self).expect("an MD replica always serialises")
+    }
+}
+
+impl Md {
+    /// A replica from the bytes of [`granseg_core::Replica::save`]: positions, velocities,
+    /// plans, cell lists, the event calendar and the RNG, so that it goes on exactly as the
+    /// saved one would have.
+    pub fn restore(bytes: &[u8]) -> Result<Self, postcard::Error> {
+        postcard::from_bytes(bytes)
+    }
 }
 
 #[cfg(test)]

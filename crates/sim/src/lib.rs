@@ -5,7 +5,9 @@
 //! Reproducible: replica r always uses random stream r of the seed and replicas are merged
 //! in order, so the numbers do not depend on the number of threads.
 
+pub mod checkpoint;
 mod run;
 pub mod sweep;
 
+pub use checkpoint::{Checkpoint, CheckpointError, Stage};
 pub use run::{run, Observer, Outcome, Run, RunError};

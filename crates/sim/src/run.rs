@@ -1,3 +1,4 @@
+use crate::checkpoint::{Checkpoint, CheckpointError, Progress, Stage};
 use granseg_core::analysis::{self, merge, Analysis, AnalysisError, BinProfile, Context, EnergyBalance};
 use granseg_core::{Block, Engine, FlowCase, Geometry, Parameters, Replica, Snapshot, WallSpeeds};
 use granseg_dsmc::Dsmc;
@@ -34,7 +35,11 @@ pub enum RunError {
     /// The MD system cannot be built from these parameters (a bad input).
     #[error(transparent)]
     Setup(#[from] MdError),
-    /// The observer asked to stop.
+    /// The checkpoint in the run's place belongs to another run.
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
+    /// The observer asked to stop (the run's checkpoint, if it keeps one, holds what was
+    /// done).
     #[error("the run was cancelled")]
     Cancelled,
 }
@@ -49,8 +54,8 @@ pub struct Outcome {
 }
 
 /// One calibration round of the Case II wall speed.
-#[derive(Debug, Clone, Copy)]
-struct Round {
+#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
+pub(crate) struct Round {
     difference: f64,
     balance: EnergyBalance,
     error: f64,
@@ -179,10 +184,12 @@ fn speed_factor(balance: &EnergyBalance) -> f64 {
     }
 }
 
-/// A run whose replicas are built and ready to start.
+/// A run whose replicas are built and ready to start (or to go on from a checkpoint).
 pub struct Run<'a> {
     params: &'a Parameters,
     engines: Vec<Box<dyn Replica>>,
+    progress: Progress,
+    checkpoint: Option<Checkpoint>,
 }
 
 impl<'a> Run<'a> {
@@ -198,12 +205,63 @@ impl<'a> Run<'a> {
                 })
             })
             .collect::<Result<Vec<_>, _>>()?;
-        Ok(Run { params, engines })
+        Ok(Run {
+            params,
+            engines,
+            progress: Progress::start(params.replicas),
+            checkpoint: None,
+        })
+    }
+
+    /// A run that keeps `checkpoint`: it goes on from the checkpoint if the file is there
+    /// (and is of this input), else it starts afresh; either way it saves its state there as
+    /// it goes (see [`crate::checkpoint`]).
+    pub fn with_checkpoint(params: &'a Parameters, checkpoint: Checkpoint) -> Result<Self, RunError> {
+        let mut run = match checkpoint.load(params)? {
+            Some((progress, engines)) => Run {
+                params,
+                engines,
+                progress,
+                checkpoint: None,
+            },
+            None => Run::new(params)?,
+        };
+        run.checkpoint = Some(checkpoint);
+        Ok(run)
+    }
+
+    /// Where a run resumed from a checkpoint starts again (`None`: from the beginning).
+    pub fn resumed_at(&self) -> Option<Stage> {
+        (self.progress.stage != Stage::Warmup { tenths: 0 }).then_some(self.progress.stage)
     }
 
     /// Warm up, sample, analyse.
     pub fn execute(self, observer: &dyn Observer) -> Result<Outcome, RunError> {
-        execute(self.params, self.engines, observer)
+        execute(self, observer)
+    }
+}
+
+/// Saves a run's checkpoint: when asked to (`force`: cancelled, or at the end) or when the
+/// checkpoint's interval has passed since the last save. A checkpoint that cannot be written
+/// is a warning, not the end of the run.
+struct Saver<'a> {
+    checkpoint: Option<&'a Checkpoint>,
+    last: Instant,
+}
+
+impl Saver<'_> {
+    fn save(&mut self, driver: &Driver, progress: &Progress, force: bool, observer: &dyn Observer) {
+        let Some(checkpoint) = self.checkpoint else { return };
+        if !force && self.last.elapsed() < checkpoint.interval() {
+            return;
+        }
+        if let Err(e) = checkpoint.save(driver.params, progress, &driver.engines) {
+            observer.message(&format!(
+                "warning: could not write the checkpoint {}: {e}",
+                checkpoint.path().display()
+            ));
+        }
+        self.last = Instant::now();
     }
 }
 
@@ -212,8 +270,15 @@ pub fn run(params: &Parameters, observer: &dyn Observer) -> Result<Outcome, RunE
     Run::new(params)?.execute(observer)
 }
 
-fn execute(params: &Parameters, engines: Vec<Box<dyn Replica>>, observer: &dyn Observer) -> Result<Outcome, RunError> {
+fn execute(run: Run, observer: &dyn Observer) -> Result<Outcome, RunError> {
+    let Run {
+        params,
+        engines,
+        mut progress,
+        checkpoint,
+    } = run;
     let start = Instant::now();
+    let before = progress.wall_seconds;
     let geometry = Geometry {
         h: params.h,
         bins: params.output.bins,
@@ -223,7 +288,7 @@ fn execute(params: &Parameters, engines: Vec<Box<dyn Replica>>, observer: &dyn O
         mu: params.mechanics.mu,
         bulk_exclusion: params.output.bulk_exclusion,
     };
-    let counter = AtomicU64::new(0);
+    let counter = AtomicU64::new(progress.counted);
     let mut driver = Driver {
         params,
         engines,
@@ -231,11 +296,13 @@ fn execute(params: &Parameters, engines: Vec<Box<dyn Replica>>, observer: &dyn O
         ctx,
         counter: &counter,
     };
+    let mut saver = Saver {
+        checkpoint: checkpoint.as_ref(),
+        last: Instant::now(),
+    };
     let total = ((params.warmup + params.sample) * 0.5 * params.particles as f64 * params.replicas as f64) as u64;
     let done = AtomicBool::new(false);
-    let mut by_replica: Vec<Vec<Block>> = vec![Vec::new(); params.replicas];
-    let mut rounds = Vec::new();
-    let mut snapshots = Vec::new();
+    let mut cancelled = false;
     std::thread::scope(|scope| {
         let (counter, done_flag) = (&counter, &done);
         // Woken at the end (`unpark`), so that a run does not wait out the last 200 ms.
@@ -245,51 +312,77 @@ fn execute(params: &Parameters, engines: Vec<Box<dyn Replica>>, observer: &dyn O
                 std::thread::park_timeout(Duration::from_millis(200));
             }
         });
-        match params.walls {
-            WallSpeeds::Calibrated { initial_difference } => rounds = driver.calibrate(initial_difference, observer),
-            _ => {
-                for _ in 0..10 {
-                    if observer.cancelled() {
-                        break;
-                    }
-                    driver.advance(0.1 * params.warmup);
+        // One stretch after another, each ending at a stage a checkpoint can resume from.
+        let blocks = params.output.blocks;
+        loop {
+            let next = match progress.stage {
+                Stage::Sampling { blocks: b } if b == blocks => break,
+                _ if observer.cancelled() => {
+                    cancelled = true;
+                    break;
                 }
-            }
+                Stage::Warmup { tenths: 0 } if matches!(params.walls, WallSpeeds::Calibrated { .. }) => {
+                    let WallSpeeds::Calibrated { initial_difference } = params.walls else {
+                        unreachable!()
+                    };
+                    progress.rounds = driver.calibrate(initial_difference, observer);
+                    Stage::Warmup { tenths: 10 }
+                }
+                Stage::Warmup { tenths: 10 } => {
+                    observer.message("warmup done, sampling");
+                    driver.snapshot(&mut progress.snapshots);
+                    Stage::Sampling { blocks: 0 }
+                }
+                Stage::Warmup { tenths } => {
+                    driver.advance(0.1 * params.warmup);
+                    Stage::Warmup { tenths: tenths + 1 }
+                }
+                Stage::Sampling { blocks: b } => {
+                    let sampled = driver.sample(params.sample / blocks as f64);
+                    for (r, block) in sampled.into_iter().enumerate() {
+                        progress.by_replica[r].push(block);
+                    }
+                    driver.snapshot(&mut progress.snapshots);
+                    Stage::Sampling { blocks: b + 1 }
+                }
+            };
+            progress.stage = next;
+            progress.counted = counter.load(Ordering::Relaxed);
+            progress.wall_seconds = before + start.elapsed().as_secs_f64();
+            saver.save(&driver, &progress, next == Stage::Sampling { blocks }, observer);
         }
-        observer.message("warmup done, sampling");
-        driver.snapshot(&mut snapshots);
-        for _ in 0..params.output.blocks {
-            if observer.cancelled() {
-                break;
-            }
-            for (r, block) in driver
-                .sample(params.sample / params.output.blocks as f64)
-                .into_iter()
-                .enumerate()
-            {
-                by_replica[r].push(block);
-            }
-            driver.snapshot(&mut snapshots);
+        if cancelled {
+            progress.wall_seconds = before + start.elapsed().as_secs_f64();
+            saver.save(&driver, &progress, true, observer);
         }
         done.store(true, Ordering::Relaxed);
         reporter.thread().unpark();
     });
-    if observer.cancelled() {
+    if cancelled {
         return Err(RunError::Cancelled);
     }
     observer.progress(total, total, "done");
+    let by_replica = &progress.by_replica;
     let blocks: Vec<Block> = by_replica.iter().flatten().cloned().collect();
     let merged = merge(&blocks);
-    let analysis = analysis::analyse(&merged, &by_replica, &ctx).map_err(|error| RunError::Analysis {
+    let analysis = analysis::analyse(&merged, by_replica, &ctx).map_err(|error| RunError::Analysis {
         error,
         profiles: analysis::profiles(&merged, &ctx),
     })?;
-    let wall_seconds = start.elapsed().as_secs_f64();
-    let summary = summary(params, &driver, &analysis, &merged, &blocks, &rounds, wall_seconds);
+    let wall_seconds = before + start.elapsed().as_secs_f64();
+    let summary = summary(
+        params,
+        &driver,
+        &analysis,
+        &merged,
+        &blocks,
+        &progress.rounds,
+        wall_seconds,
+    );
     Ok(Outcome {
         analysis,
         summary,
-        snapshots,
+        snapshots: progress.snapshots,
     })
 }
 

@@ -282,9 +282,21 @@ impl crate::Observer for Quiet {
     fn message(&self, _: &str) {}
 }
 
-/// Run one point into `dir/points/<id>` (atomically: a temporary folder renamed at the end).
+/// Run one point into `dir/points/<id>` (atomically: a temporary folder renamed at the end),
+/// keeping its checkpoint in `dir/points/.<id>.checkpoint` while it runs, so that a point
+/// interrupted with the sweep goes on where it stopped.
 fn run_point(point: &Point, dir: &Path) -> Result<serde_json::Value, Box<dyn std::error::Error + Send + Sync>> {
-    let outcome = crate::Run::new(&point.params)?.execute(&Quiet)?;
+    let checkpoint = crate::Checkpoint::at(dir.join("points").join(format!(".{}.checkpoint", point.id)));
+    let outcome = match crate::Run::with_checkpoint(&point.params, checkpoint.clone())?.execute(&Quiet) {
+        Ok(outcome) => outcome,
+        Err(e) => {
+            if let crate::RunError::Analysis { .. } = e {
+                // The point ran to its end: going on from the checkpoint would end the same way.
+                checkpoint.remove()?;
+            }
+            return Err(e.into());
+        }
+    };
     let mut summary = outcome.summary;
     summary["point"] = serde_json::json!({"id": point.id, "label": point.label});
     let tmp = dir.join("points").join(format!(".{}.tmp", point.id));
@@ -296,6 +308,7 @@ fn run_point(point: &Point, dir: &Path) -> Result<serde_json::Value, Box<dyn std
         output::write_snapshots(&tmp.join("snapshots.xyz"), &point.params, &outcome.snapshots)?;
     }
     std::fs::rename(&tmp, dir.join("points").join(&point.id))?;
+    checkpoint.remove()?;
     Ok(summary)
 }
 

@@ -1,0 +1,240 @@
+//! Checkpoints of a run: the whole state (every replica with its RNG, the finished sampling
+//! blocks, the Case II calibration rounds, the snapshot frames) at the boundary between two
+//! stretches of the run, so that an interrupted run goes on where it stopped and ends with the
+//! numbers of an uninterrupted one, to the last digit.
+//!
+//! A run saves its checkpoint when it is cancelled, at the end, and between stretches at most
+//! once per [`Checkpoint::every`] (a minute by default, so that a large MD system is not
+//! written out after every block). The file is binary (postcard: every f64 to the bit) and
+//! written atomically; it names the granseg version and the run's resolved input, and only a
+//! run of the same version and input resumes from it.
+
+use crate::run::Round;
+use granseg_core::{output, Block, Engine, Parameters, Replica, Snapshot};
+use granseg_dsmc::Dsmc;
+use granseg_md::Md;
+use serde::{Deserialize, Serialize};
+use std::io::ErrorKind;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+/// How far a run has come: the stretches after which it can stop and resume.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Stage {
+    /// `tenths` tenths of the warmup done (a Case II calibration is one stretch: a run
+    /// interrupted during it starts the warmup again).
+    Warmup { tenths: u32 },
+    /// The warmup done, and `blocks` sampling blocks.
+    Sampling { blocks: usize },
+}
+
+impl Stage {
+    /// For log lines: "3 of 10 tenths of the warmup", "warmup and 4 of 10 sampling blocks".
+    pub fn describe(&self, params: &Parameters) -> String {
+        match *self {
+            Stage::Warmup { tenths } => format!("{tenths} of 10 tenths of the warmup"),
+            Stage::Sampling { blocks } => {
+                format!("the warmup and {blocks} of {} sampling blocks", params.output.blocks)
+            }
+        }
+    }
+}
+
+/// What a run has done up to the end of a stretch, beside the replicas themselves.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub(crate) struct Progress {
+    pub stage: Stage,
+    /// The finished sampling blocks, by replica.
+    pub by_replica: Vec<Vec<Block>>,
+    pub rounds: Vec<Round>,
+    pub snapshots: Vec<Snapshot>,
+    /// Gas–gas collisions counted for the progress report.
+    pub counted: u64,
+    /// Wall-clock seconds spent so far (in every session of the run).
+    pub wall_seconds: f64,
+}
+
+impl Progress {
+    pub fn start(replicas: usize) -> Self {
+        Progress {
+            stage: Stage::Warmup { tenths: 0 },
+            by_replica: vec![Vec::new(); replicas],
+            rounds: Vec::new(),
+            snapshots: Vec::new(),
+            counted: 0,
+            wall_seconds: 0.0,
+        }
+    }
+}
+
+/// The replicas of a run.
+pub(crate) type Replicas = Vec<Box<dyn Replica>>;
+
+/// The file: what it belongs to, then the state.
+#[derive(Serialize, Deserialize)]
+struct Saved {
+    version: String,
+    /// The run's resolved input (TOML).
+    input: String,
+    progress: Progress,
+    /// Each replica's [`Replica::save`].
+    replicas: Vec<Vec<u8>>,
+}
+
+/// A checkpoint that cannot be resumed by this run.
+#[derive(Debug, thiserror::Error)]
+pub enum CheckpointError {
+    #[error(
+        "{path} is the checkpoint of a run of another input ({difference}); remove it to start \
+         this run afresh, or give another output folder"
+    )]
+    OtherInput { path: PathBuf, difference: String },
+    #[error(
+        "{path} was written by granseg {found}, not by this granseg {ours}; remove it to start \
+         the run afresh"
+    )]
+    OtherVersion { path: PathBuf, found: String, ours: String },
+    #[error("{path} is not a readable checkpoint ({why}); remove it to start the run afresh")]
+    Unreadable { path: PathBuf, why: String },
+}
+
+/// Where a run keeps its checkpoint, and how often it saves it.
+#[derive(Debug, Clone)]
+pub struct Checkpoint {
+    path: PathBuf,
+    every: Duration,
+}
+
+impl Checkpoint {
+    /// A checkpoint file at `path`, saved at most once a minute between stretches.
+    pub fn at(path: impl Into<PathBuf>) -> Self {
+        Checkpoint {
+            path: path.into(),
+            every: Duration::from_secs(60),
+        }
+    }
+
+    /// Save between stretches at most once per `every` (zero: after every stretch).
+    pub fn every(self, every: Duration) -> Self {
+        Checkpoint { every, ..self }
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    pub(crate) fn interval(&self) -> Duration {
+        self.every
+    }
+
+    /// Delete the file (after the run's outputs are written); a missing file is fine.
+    pub fn remove(&self) -> std::io::Result<()> {
+        match std::fs::remove_file(&self.path) {
+            Err(e) if e.kind() != ErrorKind::NotFound => Err(e),
+            _ => Ok(()),
+        }
+    }
+
+    /// Write the state atomically (a crash while writing leaves the previous checkpoint).
+    pub(crate) fn save(
+        &self,
+        params: &Parameters,
+        progress: &Progress,
+        replicas: &[Box<dyn Replica>],
+    ) -> std::io::Result<()> {
+        let saved = Saved {
+            version: env!("CARGO_PKG_VERSION").to_string(),
+            input: params.resolved().to_toml(),
+            progress: progress.clone(),
+            replicas: replicas.iter().map(|r| r.save()).collect(),
+        };
+        let bytes = postcard::to_stdvec(&saved).map_err(std::io::Error::other)?;
+        output::write_atomically(&self.path, |w| w.write_all(&bytes))
+    }
+
+    /// The saved state of this run, or `None` if there is no checkpoint file.
+    pub(crate) fn load(&self, params: &Parameters) -> Result<Option<(Progress, Replicas)>, CheckpointError> {
+        let bytes = match std::fs::read(&self.path) {
+            Ok(bytes) => bytes,
+            // No such file, or a path that cannot hold one (the caller's own checks word that).
+            Err(e) if matches!(e.kind(), ErrorKind::NotFound | ErrorKind::NotADirectory) => return Ok(None),
+            Err(e) => return Err(self.unreadable(e)),
+        };
+        let saved: Saved = postcard::from_bytes(&bytes).map_err(|e| self.unreadable(e))?;
+        let ours = env!("CARGO_PKG_VERSION");
+        if saved.version != ours {
+            return Err(CheckpointError::OtherVersion {
+                path: self.path.clone(),
+                found: saved.version,
+                ours: ours.to_string(),
+            });
+        }
+        let input = params.resolved().to_toml();
+        if saved.input != input {
+            return Err(CheckpointError::OtherInput {
+                path: self.path.clone(),
+                difference: first_difference(&input, &saved.input),
+            });
+        }
+        if saved.replicas.len() != params.replicas || saved.progress.by_replica.len() != params.replicas {
+            return Err(self.unreadable("a replica count other than its input's"));
+        }
+        let replicas = saved
+            .replicas
+            .iter()
+            .map(|bytes| -> Result<Box<dyn Replica>, postcard::Error> {
+                Ok(match params.engine {
+                    Engine::Dsmc => Box::new(Dsmc::restore(bytes)?),
+                    Engine::Md => Box::new(Md::restore(bytes)?),
+                })
+            })
+            .collect::<Result<Replicas, _>>()
+            .map_err(|e| self.unreadable(e))?;
+        Ok(Some((saved.progress, replicas)))
+    }
+
+    fn unreadable(&self, why: impl std::fmt::Display) -> CheckpointError {
+        CheckpointError::Unreadable {
+            path: self.path.clone(),
+            why: why.to_string(),
+        }
+    }
+}
+
+/// The first line in which two resolved inputs differ, with its table, for the error message.
+fn first_difference(ours: &str, saved: &str) -> String {
+    let (mut a, mut b) = (ours.lines(), saved.lines());
+    let mut table = String::new();
+    loop {
+        match (a.next(), b.next()) {
+            (Some(x), Some(y)) if x == y => {
+                if x.starts_with('[') {
+                    table = format!("{x} ");
+                }
+            }
+            (x, y) => {
+                let quote = |line: Option<&str>| line.map_or("(nothing)".to_string(), |l| format!("`{table}{l}`"));
+                return format!("{} in this input, {} in the checkpoint's", quote(x), quote(y));
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_first_difference_names_its_table() {
+        let ours = "engine = \"md\"\n\n[gas]\nalpha = 0.9\n";
+        let saved = "engine = \"md\"\n\n[gas]\nalpha = 0.8\n";
+        assert_eq!(
+            first_difference(ours, saved),
+            "`[gas] alpha = 0.9` in this input, `[gas] alpha = 0.8` in the checkpoint's"
+        );
+        assert_eq!(
+            first_difference("seed = 1\n", "seed = 1\nx = 2\n"),
+            "(nothing) in this input, `x = 2` in the checkpoint's"
+        );
+    }
+}
