@@ -12,6 +12,7 @@ rates in units of nu = n sigma^(d-1) sqrt(2T/m).
 from __future__ import annotations
 
 import json
+import os
 import sys
 from typing import Any, Callable, Dict, List, Mapping, Optional
 
@@ -209,20 +210,30 @@ class Simulation:
         with open(path, "rb") as f:
             return cls(tomllib.load(f))
 
-    def run(self, callback: Optional[Callable[[int, int], Optional[bool]]] = None, progress: bool = False) -> Result:
+    def run(
+        self,
+        callback: Optional[Callable[[int, int], Optional[bool]]] = None,
+        progress: bool = False,
+        checkpoint: Optional[str] = None,
+    ) -> Result:
         """Run to the end. `callback(done, total)` is called a few times a second with the
         gas collisions done and planned; returning False stops the run (RuntimeError "the
         run was cancelled"), and an exception it raises stops the run and is raised again.
         `progress=True` prints a progress line. The GIL is released while the engine runs;
         Ctrl-C stops the run (at the end of the current sampling block or warmup tenth) and
-        raises KeyboardInterrupt. Returns a `Result`."""
+        raises KeyboardInterrupt. `checkpoint` (a file path) keeps the run's state there as
+        `granseg run` keeps DIR/checkpoint.bin: a run stopped by Ctrl-C or the callback goes
+        on from it when run again with the same settings, to the numbers of an uninterrupted
+        run; a checkpoint of other settings is a ValueError; the file is removed at the end.
+        Returns a `Result`."""
         cb = callback
         if progress:
             def cb(done: int, total: int) -> Optional[bool]:  # noqa: E306
                 print(f"\r{100 * done / max(total, 1):5.1f}% of {total} collisions", end="", file=sys.stderr)
                 return callback(done, total) if callback else None
         try:
-            summary, prof, snapshots = _granseg.run(json.dumps(self.settings), cb)
+            path = None if checkpoint is None else os.fspath(checkpoint)
+            summary, prof, snapshots = _granseg.run(json.dumps(self.settings), cb, path)
         finally:
             if progress:
                 print(file=sys.stderr)

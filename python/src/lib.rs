@@ -4,7 +4,7 @@
 //! (the same keys as the TOML input) and release the GIL while the engine runs.
 
 use granseg_core::{Config, Parameters};
-use granseg_sim::{Observer, Run, RunError};
+use granseg_sim::{Checkpoint, Observer, Run, RunError};
 use granseg_theory::diffusion::{CollisionFrequencies, DiffusionCoefficients, Thermostat};
 use granseg_theory::shear::{GasShear, TracerShear};
 use granseg_theory::{lambda_at, marginal_mu, Case, Dim, LtuProfile, MarginalScan, Mechanics, TheoryError};
@@ -345,10 +345,17 @@ fn watch<T: Send>(py: Python<'_>, cancel: &AtomicBool, work: impl FnOnce() -> T 
 /// What a run gives Python: summary JSON, profiles dict of arrays, snapshot dicts.
 type RunResult<'py> = (String, Bound<'py, PyDict>, Vec<Bound<'py, PyDict>>);
 
-/// Run one simulation; returns (summary JSON, profiles dict of arrays, snapshots).
+/// Run one simulation; returns (summary JSON, profiles dict of arrays, snapshots). With a
+/// `checkpoint` path the run goes on from the checkpoint there (if it is one of these
+/// settings), saves its state there as it goes, and removes it at the end.
 #[pyfunction]
-#[pyo3(signature = (settings, callback=None))]
-fn run<'py>(py: Python<'py>, settings: &str, callback: Option<Py<PyAny>>) -> PyResult<RunResult<'py>> {
+#[pyo3(signature = (settings, callback=None, checkpoint=None))]
+fn run<'py>(
+    py: Python<'py>,
+    settings: &str,
+    callback: Option<Py<PyAny>>,
+    checkpoint: Option<std::path::PathBuf>,
+) -> PyResult<RunResult<'py>> {
     let params = parameters(settings)?;
     if let Some(cb) = &callback {
         if !cb.bind(py).is_callable() {
@@ -362,13 +369,23 @@ fn run<'py>(py: Python<'py>, settings: &str, callback: Option<Py<PyAny>>) -> PyR
         cancel: AtomicBool::new(false),
         error: Mutex::new(None),
     };
+    let checkpoint = checkpoint.map(Checkpoint::at);
     let outcome = watch(py, &observer.cancel, || {
-        Run::new(&params).and_then(|r| r.execute(&observer))
+        let run = match &checkpoint {
+            Some(c) => Run::with_checkpoint(&params, c.clone()),
+            None => Run::new(&params),
+        };
+        run.and_then(|r| r.execute(&observer))
     })?;
     if let Some(e) = observer.error.lock().expect("callback error slot").take() {
         return Err(e);
     }
-    result(py, &outcome.map_err(run_error)?)
+    let outcome = outcome.map_err(run_error)?;
+    if let Some(c) = &checkpoint {
+        c.remove()
+            .map_err(|e| PyRuntimeError::new_err(format!("{}: {e}", c.path().display())))?;
+    }
+    result(py, &outcome)
 }
 
 fn result<'py>(py: Python<'py>, o: &granseg_sim::Outcome) -> PyResult<RunResult<'py>> {

@@ -209,3 +209,20 @@ omega = 1.0\n[geometry]\nh = 10.0\nt_ratio = 3.0\n[run]\nparticles = 500\nwarmup
     lines = (tmp_path / "out" / "snapshots.xyz").read_text().splitlines()
     last = [list(map(float, line.split()[1:4])) for line in lines[-550:]]
     assert abs(frame["positions"] - last).max() < 1e-9
+
+
+def test_a_stopped_run_goes_on_from_its_checkpoint(tmp_path):
+    # ~2 s; the callback stops it once some collisions are done, at the next stretch.
+    sim = granseg.Simulation(TINY, run={"particles": 5000, "warmup": 20, "sample": 200})
+    whole = sim.run()
+    path = tmp_path / "run.checkpoint"
+    with pytest.raises(RuntimeError, match="cancelled"):
+        sim.run(callback=lambda done, total: done == 0, checkpoint=path)
+    assert path.exists()
+    with pytest.raises(ValueError, match="another input"):
+        granseg.Simulation(sim.settings, gas={"alpha": 0.8}).run(checkpoint=path)
+    resumed = sim.run(checkpoint=str(path))
+    assert not path.exists()
+    assert (resumed.chi, resumed.lambda_) == (whole.chi, whole.lambda_)
+    for column in ["n", "T", "n0", "chi"]:
+        np.testing.assert_array_equal(resumed.profiles[column], whole.profiles[column])
