@@ -35,7 +35,8 @@ pub enum RunError {
     /// The MD system cannot be built from these parameters (a bad input).
     #[error(transparent)]
     Setup(#[from] MdError),
-    /// The checkpoint in the run's place belongs to another run.
+    /// The checkpoint in the run's place cannot be resumed by it (another input or version,
+    /// or a damaged file).
     #[error(transparent)]
     Checkpoint(#[from] CheckpointError),
     /// The observer asked to stop (the run's checkpoint, if it keeps one, holds what was
@@ -321,22 +322,23 @@ fn execute(run: Run, observer: &dyn Observer) -> Result<Outcome, RunError> {
                     cancelled = true;
                     break;
                 }
-                Stage::Warmup { tenths: 0 } if matches!(params.walls, WallSpeeds::Calibrated { .. }) => {
-                    let WallSpeeds::Calibrated { initial_difference } = params.walls else {
-                        unreachable!()
-                    };
-                    progress.rounds = driver.calibrate(initial_difference, observer);
-                    Stage::Warmup { tenths: 10 }
-                }
                 Stage::Warmup { tenths: 10 } => {
                     observer.message("warmup done, sampling");
                     driver.snapshot(&mut progress.snapshots);
                     Stage::Sampling { blocks: 0 }
                 }
-                Stage::Warmup { tenths } => {
-                    driver.advance(0.1 * params.warmup);
-                    Stage::Warmup { tenths: tenths + 1 }
-                }
+                Stage::Warmup { tenths } => match params.walls {
+                    // The whole warmup in one stretch (from tenths = 0, the only stage
+                    // before it).
+                    WallSpeeds::Calibrated { initial_difference } => {
+                        progress.rounds = driver.calibrate(initial_difference, observer);
+                        Stage::Warmup { tenths: 10 }
+                    }
+                    WallSpeeds::AtRest | WallSpeeds::Fixed { .. } => {
+                        driver.advance(0.1 * params.warmup);
+                        Stage::Warmup { tenths: tenths + 1 }
+                    }
+                },
                 Stage::Sampling { blocks: b } => {
                     let sampled = driver.sample(params.sample / blocks as f64);
                     for (r, block) in sampled.into_iter().enumerate() {
