@@ -281,13 +281,16 @@ fn print_summary(s: &serde_json::Value, out: &Path) {
         num("chi_err"),
         theory("chi")
     );
-    println!(
-        "Lambda  = {:.5} +- {:.5}   theory {}   (|bulk - whole| = {:.5})",
-        num("lambda"),
-        num("lambda_err"),
-        theory("lambda"),
-        num("lambda_bulk_minus_whole")
-    );
+    match s["lambda_undefined"].as_str() {
+        Some(why) => println!("Lambda  undefined: {why}"),
+        None => println!(
+            "Lambda  = {:.5} +- {:.5}   theory {}   (|bulk - whole| = {:.5})",
+            num("lambda"),
+            num("lambda_err"),
+            theory("lambda"),
+            num("lambda_bulk_minus_whole")
+        ),
+    }
     println!(
         "spread  q_y {:.3e}  P_yy {:.3e}",
         num("heat_flux_spread"),
@@ -304,7 +307,7 @@ fn print_summary(s: &serde_json::Value, out: &Path) {
         num("collisions_per_second")
     );
     println!("wrote   {}/profiles.csv, {}/summary.json", out.display(), out.display());
-    if s["chi_err"].is_null() || s["lambda_err"].is_null() {
+    if s["chi_err"].is_null() || (s["lambda_err"].is_null() && s["lambda_undefined"].is_null()) {
         eprintln!(
             "warning: no error bars: they need at least 4 sampling blocks in which every bulk bin saw an \
              impurity; sample longer, or give more output.blocks or impurities"

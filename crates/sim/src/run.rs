@@ -388,6 +388,10 @@ fn execute(run: Run, observer: &dyn Observer) -> Result<Outcome, RunError> {
     })
 }
 
+/// Why a run at T+ = T− has no Λ (`summary.json`'s `lambda_undefined`).
+pub const LAMBDA_UNDEFINED: &str = "T+ = T- (t_ratio = 1): no temperature gradient, so no thermal diffusion to \
+measure; chi is the homogeneous state's";
+
 fn finite(x: f64) -> Value {
     if x.is_finite() {
         json!(x)
@@ -499,6 +503,19 @@ fn summary(
         "collisions_per_second": collisions as f64 / wall_seconds,
         "engine_counters": extra,
     });
+    if params.t_ratio == 1.0 {
+        // Λ = −d ln(n0/n)/d ln T: without a temperature gradient there is nothing to measure
+        // (the fit's slope is of noise over noise, its blocking error meaningless).
+        for key in ["lambda", "lambda_err", "lambda_whole", "lambda_bulk_minus_whole"] {
+            summary[key] = Value::Null;
+        }
+        for entry in ["sensitivity", "local_lambda"] {
+            for point in summary[entry].as_array_mut().into_iter().flatten() {
+                point["lambda"] = Value::Null;
+            }
+        }
+        summary["lambda_undefined"] = json!(LAMBDA_UNDEFINED);
+    }
     summary[work_name] = json!(work);
     summary[rate_name] = json!(work / wall_seconds);
     if params.engine == Engine::Dsmc {

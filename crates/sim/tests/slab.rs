@@ -101,6 +101,35 @@ fn same_seed_same_numbers_whatever_the_thread_count() {
     );
 }
 
+/// With T+ = T− there is no gradient and so no Λ: the summary says so instead of reporting
+/// the slope of noise; χ is that of the homogeneous white-noise state, the theory's within 4
+/// of its standard errors plus the 1% of the Maxwellian approximation (eq. 3.3).
+#[test]
+fn equal_wall_temperatures_have_no_lambda() {
+    let o = run(&params(&input(
+        "I",
+        0.9,
+        0.9,
+        2.0,
+        10.0,
+        1.0,
+        "particles = 2000\nwarmup = 10\nsample = 40\nreplicas = 2",
+        "",
+    )));
+    for key in ["lambda", "lambda_err", "lambda_whole"] {
+        assert!(o.summary[key].is_null(), "{key}: {}", o.summary[key]);
+    }
+    assert!(o.summary["lambda_undefined"]
+        .as_str()
+        .unwrap()
+        .contains("no temperature gradient"));
+    let (chi, err, expected) = (num(&o, "chi"), num(&o, "chi_err"), theory(&o, "chi"));
+    assert!(
+        (chi - expected).abs() < 4.0 * err + 0.01 * expected,
+        "chi {chi} +- {err}, theory {expected}"
+    );
+}
+
 const VALIDATION_RUN: &str = "particles = 20000\nwarmup = 300\nsample = 800\nreplicas = 2";
 
 /// χ = 1 and Λ = 0 for an impurity identical to the gas. Tolerances: 3 standard errors, and
