@@ -237,6 +237,49 @@ fn an_interrupted_run_resumes_from_its_checkpoint() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// docs/OUTPUTS.md names every summary.json key (of DSMC and MD runs, and the engine counters)
+/// and every column of profiles.csv and results.csv, so that it cannot fall behind them.
+#[test]
+fn outputs_md_documents_every_key_and_column() {
+    let doc = std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../docs/OUTPUTS.md")).unwrap();
+    let documented = |name: &str| doc.contains(&format!("`{name}`"));
+    let dir = scratch("outputs-doc");
+    let md = tiny_md() + "[md]\nimpurities = 250\n";
+    for (name, text) in [("dsmc", TINY.to_string()), ("md", md)] {
+        let input = dir.join(format!("{name}.toml"));
+        std::fs::write(&input, text).unwrap();
+        let out = dir.join(name);
+        let o = granseg(&[
+            "run",
+            input.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let summary: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+        let counters = summary["engine_counters"].as_object().unwrap();
+        for key in summary.as_object().unwrap().keys().chain(counters.keys()) {
+            assert!(documented(key), "docs/OUTPUTS.md lacks the {name} summary key `{key}`");
+        }
+        let csv = std::fs::read_to_string(out.join("profiles.csv")).unwrap();
+        let header = csv.lines().find(|l| !l.starts_with('#')).unwrap();
+        for column in header.split(',') {
+            assert!(
+                documented(column),
+                "docs/OUTPUTS.md lacks the profiles.csv column `{column}`"
+            );
+        }
+    }
+    for column in granseg_sim::sweep::RESULT_COLUMNS {
+        assert!(
+            documented(column),
+            "docs/OUTPUTS.md lacks the results.csv column `{column}`"
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// TINY as an MD input of 500 gas particles.
 fn tiny_md() -> String {
     TINY.replace("engine = \"dsmc\"", "engine = \"md\"")
