@@ -32,6 +32,7 @@ __all__ = [
     "Simulation",
     "Result",
     "sweep",
+    "SweepError",
 ]
 
 
@@ -240,11 +241,24 @@ class Simulation:
         return Result(json.loads(summary), dict(prof), list(snapshots))
 
 
+class SweepError(ValueError):
+    """Some runs of a `sweep` failed. `results` holds every run's Result in the order of the
+    settings (None where it failed), so the runs that ended are not lost; `errors` maps the
+    index of each failed entry to why."""
+
+    def __init__(self, results: List[Optional[Result]], errors: Dict[int, str]):
+        first = errors[min(errors)]
+        super().__init__(f"{first} ({len(errors)} of {len(results)} runs failed; the others are in .results)")
+        self.results = results
+        self.errors = errors
+
+
 def sweep(settings: List[Mapping[str, Any]]) -> List[Result]:
     """Run many simulations (a list of settings dicts as for `Simulation`) on all cores; the
     Results in the same order. Every entry is validated first (a ValueError names the entry,
-    ``settings[k]``); a run that fails raises its error, naming its entry, once all have ended;
-    Ctrl-C stops them all and raises KeyboardInterrupt."""
+    ``settings[k]``); if runs fail, `SweepError` (a ValueError naming the first failed entry)
+    is raised once all have ended, with the Results of the others in its `results`; Ctrl-C
+    stops them all and raises KeyboardInterrupt."""
     if isinstance(settings, Mapping):
         raise TypeError("sweep takes a list of settings dicts, not one dict")
     texts = []
@@ -253,4 +267,15 @@ def sweep(settings: List[Mapping[str, Any]]) -> List[Result]:
             texts.append(json.dumps(Simulation(s).settings))
         except ValueError as e:
             raise ValueError(f"settings[{k}]: {e}") from None
-    return [Result(json.loads(s), dict(p), list(f)) for s, p, f in _granseg.sweep(texts)]
+    results: List[Optional[Result]] = []
+    errors: Dict[int, str] = {}
+    for k, (ran, error) in enumerate(_granseg.sweep(texts)):
+        if ran is None:
+            results.append(None)
+            errors[k] = str(error)
+        else:
+            summary, prof, snapshots = ran
+            results.append(Result(json.loads(summary), dict(prof), list(snapshots)))
+    if errors:
+        raise SweepError(results, errors)
+    return [r for r in results if r is not None]

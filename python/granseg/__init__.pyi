@@ -44,4 +44,9 @@ class Simulation:
         checkpoint: Optional[str] = ...,
     ) -> Result: ...
 
+class SweepError(ValueError):
+    results: List[Optional[Result]]
+    errors: Dict[int, str]
+    def __init__(self, results: List[Optional[Result]], errors: Dict[int, str]) -> None: ...
+
 def sweep(settings: List[Mapping[str, Any]]) -> List[Result]: ...

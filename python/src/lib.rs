@@ -345,6 +345,9 @@ fn watch<T: Send>(py: Python<'_>, cancel: &AtomicBool, work: impl FnOnce() -> T 
 /// What a run gives Python: summary JSON, profiles dict of arrays, snapshot dicts.
 type RunResult<'py> = (String, Bound<'py, PyDict>, Vec<Bound<'py, PyDict>>);
 
+/// One run of a sweep: its result, or why it failed.
+type SweepEntry<'py> = (Option<RunResult<'py>>, Option<String>);
+
 /// Run one simulation; returns (summary JSON, profiles dict of arrays, snapshots). With a
 /// `checkpoint` path the run goes on from the checkpoint there (if it is one of these
 /// settings), saves its state there as it goes, and removes it at the end.
@@ -455,9 +458,11 @@ fn profile_dict<'py>(py: Python<'py>, a: &granseg_core::analysis::Analysis) -> P
     Ok(dict)
 }
 
-/// Run many simulations on all cores; returns a list of (summary JSON, profiles, snapshots).
+/// Run many simulations on all cores; returns, in order, ((summary JSON, profiles,
+/// snapshots), None) for each run that ended and (None, "settings[k]: why") for each that
+/// failed.
 #[pyfunction]
-fn sweep<'py>(py: Python<'py>, settings: Vec<String>) -> PyResult<Vec<RunResult<'py>>> {
+fn sweep<'py>(py: Python<'py>, settings: Vec<String>) -> PyResult<Vec<SweepEntry<'py>>> {
     use rayon::prelude::*;
     let params: Vec<Parameters> = settings
         .iter()
@@ -483,9 +488,9 @@ fn sweep<'py>(py: Python<'py>, settings: Vec<String>) -> PyResult<Vec<RunResult<
     outcomes
         .into_iter()
         .enumerate()
-        .map(|(k, o)| {
-            let o = o.map_err(|e| value_error(format!("settings[{k}]: {e}")))?;
-            result(py, &o)
+        .map(|(k, o)| match o {
+            Ok(o) => Ok((Some(result(py, &o)?), None)),
+            Err(e) => Ok((None, Some(format!("settings[{k}]: {e}")))),
         })
         .collect()
 }

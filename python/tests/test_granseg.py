@@ -226,3 +226,16 @@ def test_a_stopped_run_goes_on_from_its_checkpoint(tmp_path):
     assert (resumed.chi, resumed.lambda_) == (whole.chi, whole.lambda_)
     for column in ["n", "T", "n0", "chi"]:
         np.testing.assert_array_equal(resumed.profiles[column], whole.profiles[column])
+
+
+def test_a_sweep_with_a_failed_run_keeps_the_others():
+    # One impurity in 40 bins leaves bins it never visits: that run cannot be analysed.
+    lonely = dict(TINY, engine="md", md={"impurities": 1})
+    with pytest.raises(granseg.SweepError, match=r"settings\[1\]: .*no gas or impurity particle.*1 of 3 runs failed") as e:
+        granseg.sweep([TINY, lonely, dict(TINY, case="II")])
+    assert isinstance(e.value, ValueError)
+    assert list(e.value.errors) == [1]
+    first, failed, third = e.value.results
+    assert failed is None and third.summary["case"] == "II"
+    alone = granseg.Simulation(TINY).run()
+    assert (first.chi, first.lambda_) == (alone.chi, alone.lambda_)
