@@ -185,10 +185,11 @@ fn theory(format: Format) -> Result<()> {
         ),
     ];
     if format == Format::Json {
-        let object: serde_json::Map<String, serde_json::Value> = rows
+        let mut object: serde_json::Map<String, serde_json::Value> = rows
             .iter()
             .map(|(k, v, _)| (k.to_string(), serde_json::Value::from(*v)))
             .collect();
+        object.insert("granseg_version".into(), env!("CARGO_PKG_VERSION").into());
         println!("{}", serde_json::to_string_pretty(&object)?);
     } else {
         for (k, v, u) in rows {
@@ -272,10 +273,14 @@ fn dsmc(args: &DsmcBenchArgs) -> Result<()> {
     emit(&t, args.format, &crate::command_line())
 }
 
-/// Print a benchmark table: aligned text, or JSON (one object for one row, else an array).
+/// Print a benchmark table: aligned text, or JSON (one object for one row, else an array;
+/// each object names the granseg version).
 fn emit(t: &Table, format: Format, command: &str) -> Result<()> {
     if format == Format::Json {
         let mut rows = t.json_rows();
+        for row in &mut rows {
+            row["granseg_version"] = env!("CARGO_PKG_VERSION").into();
+        }
         let out = if rows.len() == 1 {
             rows.remove(0)
         } else {

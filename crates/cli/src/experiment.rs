@@ -186,6 +186,8 @@ pub fn run(a: &ExperimentArgs) -> Result<()> {
     let e = estimate(a)?;
     if a.format == Format::Json {
         let v = json!({
+            "granseg_version": env!("CARGO_PKG_VERSION"),
+            "command": crate::command_line(),
             "units": "SI (m, kg, s)",
             "sigma": e.sigma, "mass": e.mass, "alpha": e.alpha, "phi": e.phi, "b": e.b,
             "mean_free_path": e.lambda, "height": e.height,

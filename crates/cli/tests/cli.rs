@@ -264,6 +264,8 @@ fn experiment_reproduces_section_v() {
     let out = granseg(&["experiment", "--format", "json"]);
     assert!(out.status.success());
     let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["granseg_version"], env!("CARGO_PKG_VERSION"));
+    assert_eq!(v["command"], "granseg experiment --format json");
     assert!((v["height"].as_f64().unwrap() - 0.5).abs() < 1e-12, "h = 0.5 m");
     let n = v["particles"].as_f64().unwrap();
     assert!((5.5e5..7e5).contains(&n), "N of order 6e5: {n}");

@@ -511,7 +511,9 @@ fn bench_json(engine: &str) -> Value {
         "json",
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    serde_json::from_slice(&o.stdout).unwrap()
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["granseg_version"], env!("CARGO_PKG_VERSION"));
+    v
 }
 
 #[test]
