@@ -71,13 +71,23 @@ impl Progress {
 pub(crate) type Replicas = Vec<Box<dyn Replica>>;
 
 /// The file: what it belongs to, then the state.
-#[derive(Serialize, Deserialize)]
+#[derive(Deserialize)]
 struct Saved {
     version: String,
     /// The run's resolved input (TOML).
     input: String,
     progress: Progress,
     /// Each replica's [`Replica::save`].
+    replicas: Vec<Vec<u8>>,
+}
+
+/// [`Saved`] as written: the same fields in the same order (postcard encodes by order), the
+/// progress borrowed rather than copied (an MD run's snapshot frames can be large).
+#[derive(Serialize)]
+struct ToSave<'a> {
+    version: &'a str,
+    input: String,
+    progress: &'a Progress,
     replicas: Vec<Vec<u8>>,
 }
 
@@ -142,14 +152,15 @@ impl Checkpoint {
         progress: &Progress,
         replicas: &[Box<dyn Replica>],
     ) -> std::io::Result<()> {
-        let saved = Saved {
-            version: env!("CARGO_PKG_VERSION").to_string(),
+        let saved = ToSave {
+            version: env!("CARGO_PKG_VERSION"),
             input: params.resolved().to_toml(),
-            progress: progress.clone(),
+            progress,
             replicas: replicas.iter().map(|r| r.save()).collect(),
         };
-        let bytes = postcard::to_stdvec(&saved).map_err(std::io::Error::other)?;
-        output::write_atomically(&self.path, |w| w.write_all(&bytes))
+        output::write_atomically(&self.path, |w| {
+            postcard::to_io(&saved, w).map(|_| ()).map_err(std::io::Error::other)
+        })
     }
 
     /// The saved state of this run, or `None` if there is no checkpoint file.
