@@ -221,8 +221,8 @@ class Simulation:
         gas collisions done and planned; returning False stops the run (RuntimeError "the
         run was cancelled"), and an exception it raises stops the run and is raised again.
         `progress=True` prints a progress line. The GIL is released while the engine runs;
-        Ctrl-C stops the run (at the end of the current sampling block or warmup tenth) and
-        raises KeyboardInterrupt. `checkpoint` (a file path) keeps the run's state there as
+        Ctrl-C stops the run (at the end of the current sampling block, warmup tenth or Case II
+        calibration round) and raises KeyboardInterrupt. `checkpoint` (a file path) keeps the run's state there as
         `granseg run` keeps DIR/checkpoint.bin: a run stopped by Ctrl-C or the callback goes
         on from it when run again with the same settings, to the numbers of an uninterrupted
         run; a checkpoint of other settings is a ValueError; the file is removed at the end.

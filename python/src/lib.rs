@@ -28,7 +28,7 @@ fn value_error(e: impl std::fmt::Display) -> PyErr {
 fn run_error(e: RunError) -> PyErr {
     match e {
         RunError::Setup(_) | RunError::Analysis { .. } | RunError::Checkpoint(_) => value_error(e),
-        RunError::Cancelled => PyRuntimeError::new_err(e.to_string()),
+        RunError::Cancelled { .. } => PyRuntimeError::new_err(e.to_string()),
     }
 }
 
@@ -383,12 +383,12 @@ fn run<'py>(
     if let Some(e) = observer.error.lock().expect("callback error slot").take() {
         return Err(e);
     }
-    let outcome = outcome.map_err(run_error)?;
-    if let Some(c) = &checkpoint {
+    if let (Some(c), Ok(_) | Err(RunError::Analysis { .. })) = (&checkpoint, &outcome) {
+        // The run ended (analysed or not): going on from the checkpoint would end the same way.
         c.remove()
             .map_err(|e| PyRuntimeError::new_err(format!("{}: {e}", c.path().display())))?;
     }
-    result(py, &outcome)
+    result(py, &outcome.map_err(run_error)?)
 }
 
 fn result<'py>(py: Python<'py>, o: &granseg_sim::Outcome) -> PyResult<RunResult<'py>> {

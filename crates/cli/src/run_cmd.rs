@@ -9,6 +9,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::Arc;
 use std::time::Instant;
 
 /// The checkpoint's file name in the output folder.
@@ -48,6 +49,7 @@ Optional tables (defaults in brackets, then the allowed range):
             tc [1e-5 mean free times: TC model against inelastic collapse] [0, 1]
             cell_occupancy [0.6 particles per cell] [0.01, 100]
             kick_interval [0.1 mean free times, Case I] [1e-4, 10]
+            forcing_memory [10 kicks: running average behind the Case I noise] [1, 1e6]
             sample_interval [0.2 mean free times] [1e-4, 100]
   [output]  bins [4 per mean free path, at least 8] [8, 1e5]
             bulk_exclusion [2 local mean free paths at each wall] [0, 1e3], leaving at least
@@ -64,9 +66,11 @@ paths. Examples: the examples/ folder holds one input per case.
 
 Checkpoint and restart: while it runs, DIR/checkpoint.bin holds the whole state (saved at most
 once a minute, at the end, and when stopped). Ctrl-C or SIGTERM stops the run at the end of
-the current tenth of the warmup or sampling block (exit code 130; Ctrl-C twice quits at once);
-the same command then resumes it and ends with the numbers of an uninterrupted run. A finished
-run removes the checkpoint; a checkpoint of another input in DIR is an error.";
+the current tenth of the warmup or sampling block (exit code 130; twice quits at once); one
+stopped between the rounds of the Case II calibration keeps nothing of it. The same command
+then resumes the run and ends with the numbers of an uninterrupted one. A finished run removes
+the checkpoint; a checkpoint of another input in DIR is an error. SIGHUP is not caught, so
+nohup keeps a run going.";
 
 #[derive(Debug, Args)]
 #[command(after_long_help = RUN_HELP)]
@@ -92,36 +96,36 @@ pub fn load(path: &Path) -> Result<Parameters> {
     Parameters::new(&config).map_err(|e| UsageError(format!("{name}: {e}")).into())
 }
 
-/// Set by the first Ctrl-C (or SIGTERM): the run stops at the end of its current stretch.
-static STOP: AtomicBool = AtomicBool::new(false);
-
-/// The first Ctrl-C asks the run to stop at the end of its current stretch (its checkpoint
-/// then holds everything done); a second one quits at once.
-fn stop_on_interrupt() {
-    let installed = ctrlc::set_handler(|| {
-        if STOP.swap(true, Ordering::Relaxed) {
-            eprintln!("interrupted again: quitting now (the checkpoint holds the work up to its last save)");
-            std::process::exit(130);
-        }
-        eprintln!(
-            "interrupted: stopping at the end of the current stretch of the run and saving its \
-             checkpoint (Ctrl-C again to quit at once)"
-        );
-    });
-    // Only one handler per process (a second `run` in the same process keeps the first).
-    let _ = installed;
+/// Set by the first SIGINT (Ctrl-C) or SIGTERM: the run stops at the end of its current
+/// stretch, its checkpoint holding everything done. A second one quits at once (exit code
+/// 130). SIGHUP is left alone, so that `nohup` keeps a run going.
+fn stop_on_interrupt() -> std::io::Result<Arc<AtomicBool>> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let stop = Arc::new(AtomicBool::new(false));
+    for signal in [SIGINT, SIGTERM] {
+        // The first arms the second: quit if the flag is already set, then set it.
+        signal_hook::flag::register_conditional_shutdown(signal, 130, Arc::clone(&stop))?;
+        signal_hook::flag::register(signal, Arc::clone(&stop))?;
+    }
+    Ok(stop)
 }
 
-/// Progress on a terminal, log lines every 10% otherwise.
+/// Progress on a terminal, log lines every 10% otherwise; stops the run when `stop` is set
+/// (by a signal), saying so once.
 struct Reporter {
     bar: Option<ProgressBar>,
     quiet: bool,
     start: Instant,
     decile: AtomicU64,
+    /// The collisions done when this session started (a resumed run starts above 0), so
+    /// that the rate is this session's.
+    first: AtomicU64,
+    stop: Arc<AtomicBool>,
+    announced: AtomicBool,
 }
 
 impl Reporter {
-    fn new(quiet: bool) -> Self {
+    fn new(quiet: bool, stop: Arc<AtomicBool>) -> Self {
         let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
             let bar = ProgressBar::new(1);
             bar.set_style(
@@ -136,15 +140,29 @@ impl Reporter {
             quiet,
             start: Instant::now(),
             decile: AtomicU64::new(0),
+            first: AtomicU64::new(u64::MAX),
+            stop,
+            announced: AtomicBool::new(false),
         }
     }
 }
 
 impl Observer for Reporter {
     fn progress(&self, done: u64, total: u64, _phase: &str) {
+        self.cancelled();
+        let first = match self
+            .first
+            .compare_exchange(u64::MAX, done, Ordering::Relaxed, Ordering::Relaxed)
+        {
+            Ok(_) => done,
+            Err(first) => first,
+        };
         if let Some(bar) = &self.bar {
             bar.set_length(total.max(1));
             bar.set_position(done.min(total));
+            if done == first {
+                bar.reset_eta();
+            }
         } else if !self.quiet && total > 0 {
             let decile = 10 * done.min(total) / total;
             if decile > self.decile.load(Ordering::Relaxed) {
@@ -153,7 +171,7 @@ impl Observer for Reporter {
                 eprintln!(
                     "[granseg] {:>3}%  {done} collisions  {:.3e} collisions/s  {seconds:.1} s",
                     10 * decile,
-                    done as f64 / seconds
+                    done.saturating_sub(first) as f64 / seconds
                 );
             }
         }
@@ -167,8 +185,18 @@ impl Observer for Reporter {
         }
     }
 
+    /// Whether a signal asked to stop; the first time, says so (from the progress thread or
+    /// from the run's own check, whichever sees it first).
     fn cancelled(&self) -> bool {
-        STOP.load(Ordering::Relaxed)
+        let stop = self.stop.load(Ordering::Relaxed);
+        if stop && !self.announced.swap(true, Ordering::Relaxed) {
+            self.message(
+                "interrupted: stopping at the end of the current stretch of the run (a tenth of the \
+                 warmup, a Case II calibration round or a sampling block) to save its checkpoint; \
+                 interrupt again to quit at once",
+            );
+        }
+        stop
     }
 }
 
@@ -184,7 +212,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
     let prepared = granseg_sim::Run::with_checkpoint(&params, checkpoint.clone())
         .map_err(|e| UsageError(format!("{}: {e}", args.input.display())))?;
     let fresh = crate::output::create_out(&args.out)?;
-    let reporter = Reporter::new(args.quiet);
+    let reporter = Reporter::new(args.quiet, stop_on_interrupt()?);
     if !args.quiet {
         for line in params.config.to_toml().lines().filter(|l| !l.trim().is_empty()) {
             reporter.message(&format!("input: {line}"));
@@ -197,7 +225,6 @@ pub fn run(args: &RunArgs) -> Result<()> {
             stage.describe(&params)
         ));
     }
-    stop_on_interrupt();
     if let Some(table) = unused_table(&params) {
         reporter.message(&format!(
             "warning: [{table}] is not used by engine = \"{}\" (its values were checked all the same)",
@@ -229,22 +256,29 @@ pub fn run(args: &RunArgs) -> Result<()> {
             ))
             .into());
         }
-        Err(granseg_sim::RunError::Cancelled) if checkpoint.path().exists() => {
-            return Err(Interrupted(format!(
-                "interrupted: the work done is kept in {}; the same command goes on from there",
-                checkpoint.path().display()
-            ))
-            .into());
+        Err(granseg_sim::RunError::Cancelled { not_kept }) => {
+            let path = checkpoint.path().display();
+            let kept = checkpoint.path().exists();
+            let text = match (not_kept, kept) {
+                (None, _) => {
+                    format!("interrupted: the work done is kept in {path}; the same command goes on from there")
+                }
+                (Some(why), true) => {
+                    format!("interrupted: {why}; {path} holds an earlier stage, and the same command goes on from it")
+                }
+                (Some(why), false) => format!("interrupted: {why}; nothing was kept"),
+            };
+            if fresh && !kept {
+                std::fs::remove_dir(&args.out).ok();
+            }
+            return Err(Interrupted(text).into());
         }
         Err(other) => {
             if fresh {
                 // Nothing was written into it: leave no empty folder behind.
                 std::fs::remove_dir(&args.out).ok();
             }
-            return Err(match other {
-                granseg_sim::RunError::Cancelled => Interrupted("interrupted before anything was done".into()).into(),
-                other => other.into(),
-            });
+            return Err(other.into());
         }
     };
     output::write_profiles(&args.out.join("profiles.csv"), &params, &outcome.analysis)?;

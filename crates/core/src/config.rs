@@ -118,6 +118,7 @@ pub struct MdConfig {
     pub cell_occupancy: Option<f64>,
     /// Case I: time between white-noise kicks, in mean free times; default 0.1.
     pub kick_interval: Option<f64>,
+    pub forcing_memory: Option<f64>,
     /// Time between samples of the moments, in mean free times; default 0.2.
     pub sample_interval: Option<f64>,
 }

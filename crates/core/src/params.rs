@@ -125,6 +125,8 @@ pub struct MdSettings {
     pub tc: f64,
     pub cell_occupancy: f64,
     pub kick_interval: f64,
+    /// Kicks in the running average of the energy lost per slab behind the Case I noise.
+    pub forcing_memory: f64,
     pub sample_interval: f64,
 }
 
@@ -336,6 +338,7 @@ impl Parameters {
                     tc: Some(md.tc),
                     cell_occupancy: Some(md.cell_occupancy),
                     kick_interval: Some(md.kick_interval),
+                    forcing_memory: Some(md.forcing_memory),
                     sample_interval: Some(md.sample_interval),
                 },
                 Engine::Dsmc => MdConfig::default(),
@@ -458,6 +461,7 @@ fn md_settings(config: &Config, dim: Dim, particles: usize) -> Result<MdSettings
             100.0,
         )?,
         kick_interval: within("md.kick_interval", m.kick_interval.unwrap_or(0.1), 1e-4, 10.0)?,
+        forcing_memory: within("md.forcing_memory", m.forcing_memory.unwrap_or(10.0), 1.0, 1e6)?,
         sample_interval: within("md.sample_interval", m.sample_interval.unwrap_or(0.2), 1e-4, 100.0)?,
     })
 }

@@ -1438,7 +1438,7 @@ impl Md {
             cell_occupancy: md.cell_occupancy,
             kicks: (params.case == FlowCase::I).then_some(Kicks {
                 interval: md.kick_interval * tau,
-                memory: params.dsmc.forcing_memory as f64 / 10.0,
+                memory: md.forcing_memory,
             }),
             mean_free_path: lambda,
             sample_interval: md.sample_interval * tau,

@@ -18,11 +18,20 @@ use std::io::ErrorKind;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
+/// The layout of the saved state: raise it with every change to what an engine or the run
+/// saves, so that an older checkpoint is refused by name rather than misread.
+const FORMAT: u32 = 1;
+
+/// The granseg version and checkpoint format a checkpoint is written with.
+fn written_by() -> String {
+    format!("{} (checkpoint format {FORMAT})", env!("CARGO_PKG_VERSION"))
+}
+
 /// How far a run has come: the stretches after which it can stop and resume.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Stage {
-    /// `tenths` tenths of the warmup done (a Case II calibration is one stretch: a run
-    /// interrupted during it starts the warmup again).
+    /// `tenths` tenths of the warmup done (a Case II calibration is one stretch, 0 to 10:
+    /// a run stopped during it keeps nothing of it).
     Warmup { tenths: u32 },
     /// The warmup done, and `blocks` sampling blocks.
     Sampling { blocks: usize },
@@ -85,7 +94,7 @@ struct Saved {
 /// progress borrowed rather than copied (an MD run's snapshot frames can be large).
 #[derive(Serialize)]
 struct ToSave<'a> {
-    version: &'a str,
+    version: String,
     input: String,
     progress: &'a Progress,
     replicas: Vec<Vec<u8>>,
@@ -153,7 +162,7 @@ impl Checkpoint {
         replicas: &[Box<dyn Replica>],
     ) -> std::io::Result<()> {
         let saved = ToSave {
-            version: env!("CARGO_PKG_VERSION"),
+            version: written_by(),
             input: params.resolved().to_toml(),
             progress,
             replicas: replicas.iter().map(|r| r.save()).collect(),
@@ -172,12 +181,12 @@ impl Checkpoint {
             Err(e) => return Err(self.unreadable(e)),
         };
         let saved: Saved = postcard::from_bytes(&bytes).map_err(|e| self.unreadable(e))?;
-        let ours = env!("CARGO_PKG_VERSION");
+        let ours = written_by();
         if saved.version != ours {
             return Err(CheckpointError::OtherVersion {
                 path: self.path.clone(),
                 found: saved.version,
-                ours: ours.to_string(),
+                ours,
             });
         }
         let input = params.resolved().to_toml();

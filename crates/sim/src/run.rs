@@ -15,8 +15,9 @@ pub trait Observer: Sync {
     fn progress(&self, done: u64, total: u64, phase: &str);
     /// A log line.
     fn message(&self, line: &str);
-    /// Whether the caller wants the run stopped (checked between stretches of about a tenth
-    /// of the warmup or one sampling block); the run then ends with [`RunError::Cancelled`].
+    /// Whether the caller wants the run stopped (checked between stretches of a tenth of the
+    /// warmup or one sampling block, and between the rounds of the Case II calibration); the
+    /// run then ends with [`RunError::Cancelled`].
     fn cancelled(&self) -> bool {
         false
     }
@@ -39,11 +40,16 @@ pub enum RunError {
     /// or a damaged file).
     #[error(transparent)]
     Checkpoint(#[from] CheckpointError),
-    /// The observer asked to stop (the run's checkpoint, if it keeps one, holds what was
-    /// done).
-    #[error("the run was cancelled")]
-    Cancelled,
+    /// The observer asked to stop. A run that keeps a checkpoint has saved what it did,
+    /// unless `not_kept` says why not (the checkpoint could not be written; the stop came
+    /// during the Case II calibration, which is not saved).
+    #[error("the run was cancelled{}", not_kept.as_ref().map_or(String::new(), |why| format!(" ({why})")))]
+    Cancelled { not_kept: Option<String> },
 }
+
+/// Why a run stopped during its Case II calibration keeps nothing of it.
+const CALIBRATION_NOT_KEPT: &str =
+    "stopped during the Case II calibration, which is not saved: the warmup starts again";
 
 /// A finished run.
 #[derive(Debug, Clone)]
@@ -112,7 +118,8 @@ impl Driver<'_> {
     /// and rescales U+ − U− by (C/H)^{3/4}. The exponent 3/4 (not the 1/2 of H ∝ (U+ − U−)²)
     /// allows for the bulk heating up as the walls speed up. The rounds stop once |H − C| is
     /// below both twice its error and 0.5% of C.
-    fn calibrate(&mut self, initial: f64, observer: &dyn Observer) -> Vec<Round> {
+    /// `None` if the observer asked to stop (checked before each round).
+    fn calibrate(&mut self, initial: f64, observer: &dyn Observer) -> Option<Vec<Round>> {
         let warmup = self.params.warmup;
         self.advance(0.3 * warmup);
         let mut used = 0.3;
@@ -120,6 +127,9 @@ impl Driver<'_> {
         let mut rounds = Vec::new();
         let mut converged = false;
         while used < 0.95 && warmup > 0.0 {
+            if observer.cancelled() {
+                return None;
+            }
             self.advance(0.04 * warmup);
             let sub: Vec<Block> = (0..3).map(|_| merge(&self.sample(0.02 * warmup))).collect();
             used += 0.1;
@@ -170,7 +180,7 @@ impl Driver<'_> {
         if used < 1.0 {
             self.advance((1.0 - used) * warmup);
         }
-        rounds
+        Some(rounds)
     }
 }
 
@@ -244,25 +254,35 @@ impl<'a> Run<'a> {
 
 /// Saves a run's checkpoint: when asked to (`force`: cancelled, or at the end) or when the
 /// checkpoint's interval has passed since the last save. A checkpoint that cannot be written
-/// is a warning, not the end of the run.
+/// is a warning, not the end of the run (and the reason, for a cancelled run's error).
 struct Saver<'a> {
     checkpoint: Option<&'a Checkpoint>,
     last: Instant,
 }
 
 impl Saver<'_> {
-    fn save(&mut self, driver: &Driver, progress: &Progress, force: bool, observer: &dyn Observer) {
-        let Some(checkpoint) = self.checkpoint else { return };
+    fn save(
+        &mut self,
+        driver: &Driver,
+        progress: &Progress,
+        force: bool,
+        observer: &dyn Observer,
+    ) -> Result<(), String> {
+        let Some(checkpoint) = self.checkpoint else {
+            return Ok(());
+        };
         if !force && self.last.elapsed() < checkpoint.interval() {
-            return;
-        }
-        if let Err(e) = checkpoint.save(driver.params, progress, &driver.engines) {
-            observer.message(&format!(
-                "warning: could not write the checkpoint {}: {e}",
-                checkpoint.path().display()
-            ));
+            return Ok(());
         }
         self.last = Instant::now();
+        checkpoint.save(driver.params, progress, &driver.engines).map_err(|e| {
+            let why = format!(
+                "the checkpoint {} could not be written: {e}",
+                checkpoint.path().display()
+            );
+            observer.message(&format!("warning: {why}"));
+            why
+        })
     }
 }
 
@@ -304,6 +324,7 @@ fn execute(run: Run, observer: &dyn Observer) -> Result<Outcome, RunError> {
     let total = ((params.warmup + params.sample) * 0.5 * params.particles as f64 * params.replicas as f64) as u64;
     let done = AtomicBool::new(false);
     let mut cancelled = false;
+    let mut not_kept = None;
     std::thread::scope(|scope| {
         let (counter, done_flag) = (&counter, &done);
         // Woken at the end (`unpark`), so that a run does not wait out the last 200 ms.
@@ -331,7 +352,13 @@ fn execute(run: Run, observer: &dyn Observer) -> Result<Outcome, RunError> {
                     // The whole warmup in one stretch (from tenths = 0, the only stage
                     // before it).
                     WallSpeeds::Calibrated { initial_difference } => {
-                        progress.rounds = driver.calibrate(initial_difference, observer);
+                        let Some(rounds) = driver.calibrate(initial_difference, observer) else {
+                            // The replicas are part way through the calibration: nothing to save.
+                            not_kept = checkpoint.as_ref().map(|_| CALIBRATION_NOT_KEPT.to_string());
+                            cancelled = true;
+                            break;
+                        };
+                        progress.rounds = rounds;
                         Stage::Warmup { tenths: 10 }
                     }
                     WallSpeeds::AtRest | WallSpeeds::Fixed { .. } => {
@@ -351,17 +378,18 @@ fn execute(run: Run, observer: &dyn Observer) -> Result<Outcome, RunError> {
             progress.stage = next;
             progress.counted = counter.load(Ordering::Relaxed);
             progress.wall_seconds = before + start.elapsed().as_secs_f64();
-            saver.save(&driver, &progress, next == Stage::Sampling { blocks }, observer);
+            // A failure is reported by the message; the run goes on.
+            let _ = saver.save(&driver, &progress, next == Stage::Sampling { blocks }, observer);
         }
-        if cancelled {
+        if cancelled && not_kept.is_none() {
             progress.wall_seconds = before + start.elapsed().as_secs_f64();
-            saver.save(&driver, &progress, true, observer);
+            not_kept = saver.save(&driver, &progress, true, observer).err();
         }
         done.store(true, Ordering::Relaxed);
         reporter.thread().unpark();
     });
     if cancelled {
-        return Err(RunError::Cancelled);
+        return Err(RunError::Cancelled { not_kept });
     }
     observer.progress(total, total, "done");
     let by_replica = &progress.by_replica;

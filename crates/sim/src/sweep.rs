@@ -282,11 +282,16 @@ impl crate::Observer for Quiet {
     fn message(&self, _: &str) {}
 }
 
+/// Where a point keeps its checkpoint while it runs.
+fn point_checkpoint(point: &Point, dir: &Path) -> crate::Checkpoint {
+    crate::Checkpoint::at(dir.join("points").join(format!(".{}.checkpoint", point.id)))
+}
+
 /// Run one point into `dir/points/<id>` (atomically: a temporary folder renamed at the end),
 /// keeping its checkpoint in `dir/points/.<id>.checkpoint` while it runs, so that a point
 /// interrupted with the sweep goes on where it stopped.
 fn run_point(point: &Point, dir: &Path) -> Result<serde_json::Value, Box<dyn std::error::Error + Send + Sync>> {
-    let checkpoint = crate::Checkpoint::at(dir.join("points").join(format!(".{}.checkpoint", point.id)));
+    let checkpoint = point_checkpoint(point, dir);
     let outcome = match crate::Run::with_checkpoint(&point.params, checkpoint.clone())?.execute(&Quiet) {
         Ok(outcome) => outcome,
         Err(e) => {
@@ -353,6 +358,8 @@ pub fn execute(
             .map(|&i| {
                 let p = &points[i];
                 if finished(p, dir).is_some() {
+                    // Left if the sweep stopped between finishing the point and removing it.
+                    point_checkpoint(p, dir).remove().ok();
                     let d = done.fetch_add(1, Ordering::SeqCst) + 1;
                     observer.point_done(
                         d,

@@ -12,20 +12,39 @@ use granseg_core::Parameters;
 use granseg_sim::{Checkpoint, CheckpointError, Observer, Outcome, Run, RunError, Stage};
 use serde_json::Value;
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Duration;
 
-/// Asks the run to stop at its `stop_at`-th check (the checks come between stretches).
+/// Asks the run to stop at its `stop_at`-th check (the checks come between stretches and
+/// between calibration rounds), counting only from the first message that contains `arm_on`
+/// if one is given.
 struct StopAt {
     stop_at: usize,
+    arm_on: Option<&'static str>,
+    armed: AtomicBool,
     checks: AtomicUsize,
+}
+
+impl StopAt {
+    fn new(stop_at: usize, arm_on: Option<&'static str>) -> Self {
+        StopAt {
+            stop_at,
+            arm_on,
+            armed: AtomicBool::new(arm_on.is_none()),
+            checks: AtomicUsize::new(0),
+        }
+    }
 }
 
 impl Observer for StopAt {
     fn progress(&self, _: u64, _: u64, _: &str) {}
-    fn message(&self, _: &str) {}
+    fn message(&self, line: &str) {
+        if self.arm_on.is_some_and(|arm| line.contains(arm)) {
+            self.armed.store(true, Ordering::Relaxed);
+        }
+    }
     fn cancelled(&self) -> bool {
-        self.checks.fetch_add(1, Ordering::Relaxed) + 1 >= self.stop_at
+        self.armed.load(Ordering::Relaxed) && self.checks.fetch_add(1, Ordering::Relaxed) + 1 >= self.stop_at
     }
 }
 
@@ -50,27 +69,25 @@ fn physics(o: &Outcome) -> Value {
     s
 }
 
-/// Stop `p` at the given checks in turn (each time resuming from the checkpoint), then run
-/// it to the end; the outcome must be the uninterrupted one's.
-fn assert_resumes_exactly(p: &Parameters, name: &str, stops: &[usize]) {
+/// Stop `p` with the given observers in turn (each time resuming from the checkpoint), then
+/// run it to the end; the outcome must be the uninterrupted one's.
+fn assert_resumes_exactly(p: &Parameters, name: &str, stops: &[StopAt]) {
     let whole = run(p);
     let dir = scratch(name);
     let checkpoint = Checkpoint::at(dir.join("checkpoint.bin")).every(Duration::ZERO);
     let mut last = None;
-    for &stop_at in stops {
+    for observer in stops {
         let run = Run::with_checkpoint(p, checkpoint.clone()).unwrap();
         assert_eq!(run.resumed_at(), last, "{name}: resumed where the last session stopped");
-        let observer = StopAt {
-            stop_at,
-            checks: AtomicUsize::new(0),
-        };
-        assert!(matches!(run.execute(&observer), Err(RunError::Cancelled)), "{name}");
+        let stopped = run.execute(observer);
+        assert!(matches!(stopped, Err(RunError::Cancelled { not_kept: None })), "{name}");
         assert!(
             checkpoint.path().exists(),
             "{name}: a cancelled run saves its checkpoint"
         );
-        last = Run::with_checkpoint(p, checkpoint.clone()).unwrap().resumed_at();
-        assert!(last.is_some(), "{name}: stop at check {stop_at} is after some work");
+        let now = Run::with_checkpoint(p, checkpoint.clone()).unwrap().resumed_at();
+        assert!(now.is_some() && now != last, "{name}: each stop is after more work");
+        last = now;
     }
     let resumed = Run::with_checkpoint(p, checkpoint.clone())
         .unwrap()
@@ -89,14 +106,17 @@ fn dsmc_resumes_exactly_from_the_warmup_and_from_sampling() {
     let p = params(&input("I", 0.8, 0.8, 2.0, 10.0, 3.0, RUN, "[output]\nblocks = 4"));
     // A check comes before each stretch: stopped after 3 tenths of the warmup, then after 7,
     // then after the 2nd sampling block (3 tenths, the end of the warmup and 2 blocks later).
-    assert_resumes_exactly(&p, "dsmc", &[4, 5, 7]);
+    let stops = [4, 5, 7].map(|k| StopAt::new(k, None));
+    assert_resumes_exactly(&p, "dsmc", &stops);
 }
 
 #[test]
 fn a_case_ii_calibration_resumes_exactly() {
     let p = params(&input("II", 0.9, 0.9, 2.0, 10.0, 3.0, RUN, "[output]\nblocks = 4"));
-    // The calibration is one stretch: stopped after it, then after the 1st block.
-    assert_resumes_exactly(&p, "case_ii", &[2, 3]);
+    // The calibration is one stretch (with checks between its rounds): stopped after the
+    // 1st sampling block (the 2nd check after the warmup), then after the 3rd.
+    let stops = [StopAt::new(2, Some("warmup done")), StopAt::new(3, None)];
+    assert_resumes_exactly(&p, "case_ii", &stops);
 }
 
 #[test]
@@ -116,7 +136,8 @@ fn md_with_snapshots_resumes_exactly() {
     let p = params(&text);
     // Stopped after 5, 6 and 8 tenths of the warmup, then after the 1st block (the frame at
     // the start of sampling is then in the checkpoint).
-    assert_resumes_exactly(&p, "md", &[6, 2, 3, 5]);
+    let stops = [6, 2, 3, 5].map(|k| StopAt::new(k, None));
+    assert_resumes_exactly(&p, "md", &stops);
 }
 
 #[test]
@@ -124,12 +145,9 @@ fn a_checkpoint_of_another_input_or_a_damaged_one_is_refused() {
     let p = params(&input("I", 0.8, 0.8, 2.0, 10.0, 3.0, RUN, ""));
     let dir = scratch("refused");
     let checkpoint = Checkpoint::at(dir.join("checkpoint.bin"));
-    let stop = StopAt {
-        stop_at: 2,
-        checks: AtomicUsize::new(0),
-    };
+    let stop = StopAt::new(2, None);
     let stopped = Run::with_checkpoint(&p, checkpoint.clone()).unwrap().execute(&stop);
-    assert!(matches!(stopped, Err(RunError::Cancelled)));
+    assert!(matches!(stopped, Err(RunError::Cancelled { not_kept: None })));
     assert_eq!(
         Run::with_checkpoint(&p, checkpoint.clone()).unwrap().resumed_at(),
         Some(Stage::Warmup { tenths: 1 })
@@ -157,5 +175,38 @@ fn a_checkpoint_of_another_input_or_a_damaged_one_is_refused() {
     checkpoint.remove().unwrap();
     checkpoint.remove().unwrap();
     assert_eq!(Run::with_checkpoint(&p, checkpoint).unwrap().resumed_at(), None);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A stop between two rounds of the Case II calibration keeps nothing (the replicas are part
+/// way through it) and says so; the run then starts afresh and ends as an uninterrupted one.
+/// A checkpoint that cannot be written is named in the error.
+#[test]
+fn a_stop_during_the_calibration_or_a_failed_save_keeps_nothing_and_says_why() {
+    let p = params(&input("II", 0.9, 0.9, 2.0, 10.0, 3.0, RUN, "[output]\nblocks = 4"));
+    let dir = scratch("calibration");
+    let checkpoint = Checkpoint::at(dir.join("checkpoint.bin")).every(Duration::ZERO);
+    let stop = StopAt::new(1, Some("calibration round 1"));
+    match Run::with_checkpoint(&p, checkpoint.clone()).unwrap().execute(&stop) {
+        Err(e @ RunError::Cancelled { not_kept: Some(_) }) => {
+            assert!(e.to_string().contains("during the Case II calibration"), "{e}")
+        }
+        other => panic!("{:?}", other.map(|o| o.summary)),
+    }
+    assert!(!checkpoint.path().exists());
+    let again = Run::with_checkpoint(&p, checkpoint.clone()).unwrap();
+    assert_eq!(again.resumed_at(), None);
+    assert_eq!(physics(&again.execute(&Silent).unwrap()), physics(&run(&p)));
+
+    let nowhere = Checkpoint::at(dir.join("missing").join("checkpoint.bin"));
+    match Run::with_checkpoint(&p, nowhere)
+        .unwrap()
+        .execute(&StopAt::new(1, None))
+    {
+        Err(e @ RunError::Cancelled { not_kept: Some(_) }) => {
+            assert!(e.to_string().contains("could not be written"), "{e}")
+        }
+        other => panic!("{:?}", other.map(|o| o.summary)),
+    }
     std::fs::remove_dir_all(&dir).unwrap();
 }
