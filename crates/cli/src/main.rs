@@ -4,6 +4,7 @@
 mod bench;
 mod experiment;
 mod figures;
+mod interrupt;
 mod output;
 mod plot;
 mod reproduce;

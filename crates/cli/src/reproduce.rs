@@ -14,6 +14,8 @@ use serde_json::Value;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 #[derive(Debug, Args)]
 pub struct ReproduceArgs {
@@ -159,11 +161,26 @@ fn read(v: &Value, key: &str) -> (f64, f64) {
     )
 }
 
-struct Log;
+/// Log lines per point; stops the sweep when `stop` is set (by a signal).
+struct Log {
+    stop: Arc<AtomicBool>,
+    announced: AtomicBool,
+}
 
 impl SweepObserver for Log {
     fn point_done(&self, done: usize, running: usize, total: usize, label: &str, seconds: f64) {
         eprintln!("[granseg] point {done}/{total} ({running} running, {seconds:.1} s): {label}");
+    }
+
+    fn cancelled(&self) -> bool {
+        let stop = self.stop.load(Ordering::Relaxed);
+        if stop && !self.announced.swap(true, Ordering::Relaxed) {
+            eprintln!(
+                "interrupted: stopping the points in flight at the end of their current stretch \
+                 (their checkpoints keep the work); interrupt again to quit at once"
+            );
+        }
+        stop
     }
 }
 
@@ -265,9 +282,21 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
             shard: None,
             skip_merge: false,
         },
-        &Log,
+        &Log {
+            stop: crate::interrupt::stop_flag()?,
+            announced: AtomicBool::new(false),
+        },
     )
     .map_err(|e| anyhow::anyhow!("{e}"))?;
+    if report.stopped > 0 {
+        return Err(crate::Interrupted(format!(
+            "interrupted: {} of {} simulation points stopped or not started; the points in flight keep \
+             their checkpoints, and the same command goes on from them",
+            report.stopped,
+            sweep_points.len()
+        ))
+        .into());
+    }
     let sims: Vec<Sim> = sweep_points
         .iter()
         .zip(&report.summaries)

@@ -96,20 +96,6 @@ pub fn load(path: &Path) -> Result<Parameters> {
     Parameters::new(&config).map_err(|e| UsageError(format!("{name}: {e}")).into())
 }
 
-/// Set by the first SIGINT (Ctrl-C) or SIGTERM: the run stops at the end of its current
-/// stretch, its checkpoint holding everything done. A second one quits at once (exit code
-/// 130). SIGHUP is left alone, so that `nohup` keeps a run going.
-fn stop_on_interrupt() -> std::io::Result<Arc<AtomicBool>> {
-    use signal_hook::consts::{SIGINT, SIGTERM};
-    let stop = Arc::new(AtomicBool::new(false));
-    for signal in [SIGINT, SIGTERM] {
-        // The first arms the second: quit if the flag is already set, then set it.
-        signal_hook::flag::register_conditional_shutdown(signal, 130, Arc::clone(&stop))?;
-        signal_hook::flag::register(signal, Arc::clone(&stop))?;
-    }
-    Ok(stop)
-}
-
 /// Progress on a terminal, log lines every 10% otherwise; stops the run when `stop` is set
 /// (by a signal), saying so once.
 struct Reporter {
@@ -212,7 +198,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
     let prepared = granseg_sim::Run::with_checkpoint(&params, checkpoint.clone())
         .map_err(|e| UsageError(format!("{}: {e}", args.input.display())))?;
     let fresh = crate::output::create_out(&args.out)?;
-    let reporter = Reporter::new(args.quiet, stop_on_interrupt()?);
+    let reporter = Reporter::new(args.quiet, crate::interrupt::stop_flag()?);
     if !args.quiet {
         for line in params.config.to_toml().lines().filter(|l| !l.trim().is_empty()) {
             reporter.message(&format!("input: {line}"));

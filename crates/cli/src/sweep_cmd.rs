@@ -1,12 +1,14 @@
 //! `granseg sweep sweep.toml --out DIR`: many runs, in parallel, resumable.
 
-use crate::UsageError;
+use crate::{Interrupted, UsageError};
 use anyhow::Result;
 use clap::Args;
 use granseg_sim::sweep::{self, SweepFile, SweepObserver, SweepOptions};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 pub const SWEEP_HELP: &str = "\
 A sweep file holds a [sweep] table and a [base] table; [base] is a whole `granseg run` input
@@ -61,9 +63,25 @@ fn parse_shard(text: &str) -> Result<(usize, usize)> {
 struct Reporter {
     bar: Option<ProgressBar>,
     quiet: bool,
+    stop: Arc<AtomicBool>,
+    announced: AtomicBool,
 }
 
 impl SweepObserver for Reporter {
+    /// Whether a signal asked to stop; the first time, says so.
+    fn cancelled(&self) -> bool {
+        let stop = self.stop.load(Ordering::Relaxed);
+        if stop && !self.announced.swap(true, Ordering::Relaxed) {
+            let line = "interrupted: stopping the points in flight at the end of their current stretch \
+                        (their checkpoints keep the work); interrupt again to quit at once";
+            match &self.bar {
+                Some(bar) => bar.println(line),
+                None => eprintln!("{line}"),
+            }
+        }
+        stop
+    }
+
     fn point_done(&self, done: usize, running: usize, total: usize, label: &str, seconds: f64) {
         if let Some(bar) = &self.bar {
             bar.set_length(total as u64);
@@ -93,7 +111,12 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         );
         bar
     });
-    let reporter = Reporter { bar, quiet: args.quiet };
+    let reporter = Reporter {
+        bar,
+        quiet: args.quiet,
+        stop: crate::interrupt::stop_flag()?,
+        announced: AtomicBool::new(false),
+    };
     let ranks = Ranks::start();
     if ranks.size > 1 && shard.is_some() {
         return Err(UsageError("--shard cannot be combined with mpirun: the ranks are the shards".into()).into());
@@ -116,9 +139,12 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         bar.finish_and_clear();
     }
     ranks.barrier();
+    let stopped = report.stopped;
     if ranks.size > 1 {
         if ranks.rank != 0 {
-            return if report.failures.is_empty() {
+            return if stopped > 0 {
+                Err(Interrupted(format!("interrupted: {stopped} points of rank {} stopped", ranks.rank)).into())
+            } else if report.failures.is_empty() {
                 Ok(())
             } else {
                 anyhow::bail!("{} points failed on rank {}", report.failures.len(), ranks.rank)
@@ -132,6 +158,16 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         points.len(),
         args.out.display()
     );
+    if stopped > 0 {
+        for f in &report.failures {
+            eprintln!("error: {f}");
+        }
+        return Err(Interrupted(format!(
+            "interrupted: {stopped} points stopped or not started; the points in flight keep their \
+             checkpoints, and the same command goes on from them"
+        ))
+        .into());
+    }
     if !report.failures.is_empty() {
         for f in &report.failures {
             eprintln!("error: {f}");

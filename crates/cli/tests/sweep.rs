@@ -136,12 +136,24 @@ fn bad_sweep_files_are_refused_before_anything_starts() {
 
 #[test]
 fn a_killed_sweep_resumes_to_the_same_numbers() {
-    let dir = scratch("kill");
+    interrupted_sweep_resumes("KILL");
+}
+
+/// SIGTERM (as Ctrl-C) stops the point in flight at the end of its stretch, with its
+/// checkpoint, starts no more, and exits with code 130; the rerun goes on from there.
+#[test]
+fn a_stopped_sweep_resumes_to_the_same_numbers() {
+    interrupted_sweep_resumes("TERM");
+}
+
+/// Start a sweep, send it `signal` once its first point is written, then run it again: the
+/// results are those of the sweep that was never interrupted.
+fn interrupted_sweep_resumes(signal: &str) {
+    let dir = scratch(&format!("signal-{signal}"));
     let input = dir.join("sweep.toml");
     std::fs::write(&input, SWEEP).unwrap();
     let (whole, killed) = (dir.join("whole"), dir.join("killed"));
     sweep(&input, &whole, &["--jobs", "1"]);
-    // Start the same sweep, kill it once its first point is written, then run it again.
     let mut child = Command::new(env!("CARGO_BIN_EXE_granseg"))
         .args([
             "sweep",
@@ -152,6 +164,7 @@ fn a_killed_sweep_resumes_to_the_same_numbers() {
             "1",
             "--quiet",
         ])
+        .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
     let points = killed.join("points");
@@ -168,8 +181,19 @@ fn a_killed_sweep_resumes_to_the_same_numbers() {
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
     let running = child.try_wait().unwrap().is_none();
-    let _ = child.kill();
-    let _ = child.wait();
+    let sent = Command::new("kill")
+        .args([&format!("-{signal}"), &child.id().to_string()])
+        .status();
+    assert!(sent.unwrap().success());
+    let ended = child.wait_with_output().unwrap();
+    if signal == "TERM" {
+        let stderr = String::from_utf8_lossy(&ended.stderr);
+        assert_eq!(ended.status.code(), Some(130), "{stderr}");
+        assert!(
+            stderr.contains("interrupted: ") && stderr.contains("points stopped or not started"),
+            "{stderr}"
+        );
+    }
     // The resume must have had something to reuse and something left to do: the kill came
     // while the sweep ran, after its first point and before its last (of 4).
     let done = finished();

@@ -262,6 +262,11 @@ fn set_checked(table: &mut toml::Table, key: &str, value: toml::Value) -> Result
 pub trait SweepObserver: Sync {
     /// A point finished (or was found finished): counts so far.
     fn point_done(&self, done: usize, running: usize, total: usize, label: &str, seconds: f64);
+    /// Whether the caller wants the sweep stopped: the points in flight stop at the end of
+    /// their current stretch (keeping their checkpoints), and no more start.
+    fn cancelled(&self) -> bool {
+        false
+    }
 }
 
 /// How to run a sweep.
@@ -275,11 +280,23 @@ pub struct SweepOptions {
     pub skip_merge: bool,
 }
 
-struct Quiet;
+/// A point's run: silent, stopped with the sweep.
+struct Quiet<'a>(&'a dyn SweepObserver);
 
-impl crate::Observer for Quiet {
+impl crate::Observer for Quiet<'_> {
     fn progress(&self, _: u64, _: u64, _: &str) {}
     fn message(&self, _: &str) {}
+    fn cancelled(&self) -> bool {
+        self.0.cancelled()
+    }
+}
+
+/// How a point of a sweep ended.
+enum PointEnd {
+    /// Finished now or before.
+    Done,
+    /// Stopped with the sweep (its checkpoint keeps what it did), or not started.
+    Stopped,
 }
 
 /// Where a point keeps its checkpoint while it runs.
@@ -290,10 +307,17 @@ fn point_checkpoint(point: &Point, dir: &Path) -> crate::Checkpoint {
 /// Run one point into `dir/points/<id>` (atomically: a temporary folder renamed at the end),
 /// keeping its checkpoint in `dir/points/.<id>.checkpoint` while it runs, so that a point
 /// interrupted with the sweep goes on where it stopped.
-fn run_point(point: &Point, dir: &Path) -> Result<serde_json::Value, Box<dyn std::error::Error + Send + Sync>> {
+fn run_point(
+    point: &Point,
+    dir: &Path,
+    observer: &dyn SweepObserver,
+) -> Result<PointEnd, Box<dyn std::error::Error + Send + Sync>> {
     let checkpoint = point_checkpoint(point, dir);
-    let outcome = match crate::Run::with_checkpoint(&point.params, checkpoint.clone())?.execute(&Quiet) {
+    let run = crate::Run::with_checkpoint(&point.params, checkpoint.clone())?;
+    let outcome = match run.execute(&Quiet(observer)) {
         Ok(outcome) => outcome,
+        // Stopped with the sweep: its checkpoint (if it could keep one) goes on next time.
+        Err(crate::RunError::Cancelled { .. }) => return Ok(PointEnd::Stopped),
         Err(e) => {
             if let crate::RunError::Analysis { .. } = e {
                 // The point ran to its end: going on from the checkpoint would end the same way.
@@ -314,7 +338,7 @@ fn run_point(point: &Point, dir: &Path) -> Result<serde_json::Value, Box<dyn std
     }
     std::fs::rename(&tmp, dir.join("points").join(&point.id))?;
     checkpoint.remove()?;
-    Ok(summary)
+    Ok(PointEnd::Done)
 }
 
 fn finished(point: &Point, dir: &Path) -> Option<serde_json::Value> {
@@ -330,11 +354,15 @@ pub struct SweepReport {
     pub summaries: Vec<Option<serde_json::Value>>,
     /// The points that failed (label: error); the others still ran and were written.
     pub failures: Vec<String>,
+    /// Points of this shard stopped with the sweep (`SweepObserver::cancelled`) or not
+    /// started because of it.
+    pub stopped: usize,
 }
 
 /// Run every point of `points` (of this shard) that has no finished folder in `dir`, in
 /// parallel, then write `dir/results.csv` from every finished point. A point that fails is
-/// reported and does not stop the others.
+/// reported and does not stop the others; a stop (`SweepObserver::cancelled`) ends the points
+/// in flight at their next stretch, with their checkpoints, and starts no more.
 pub fn execute(
     points: &[Point],
     dir: &Path,
@@ -353,10 +381,13 @@ pub fn execute(
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(options.jobs.unwrap_or(0))
         .build()?;
-    let results: Vec<Result<(), String>> = pool.install(|| {
+    let results: Vec<Result<PointEnd, String>> = pool.install(|| {
         mine.par_iter()
             .map(|&i| {
                 let p = &points[i];
+                if observer.cancelled() {
+                    return Ok(PointEnd::Stopped);
+                }
                 if finished(p, dir).is_some() {
                     // Left if the sweep stopped between finishing the point and removing it.
                     point_checkpoint(p, dir).remove().ok();
@@ -368,13 +399,15 @@ pub fn execute(
                         &format!("{} (already done)", p.label),
                         0.0,
                     );
-                    return Ok(());
+                    return Ok(PointEnd::Done);
                 }
                 running.fetch_add(1, Ordering::SeqCst);
                 let start = std::time::Instant::now();
-                let r = run_point(p, dir)
-                    .map(|_| ())
-                    .map_err(|e| format!("point [{}]: {e}", p.label));
+                let r = run_point(p, dir, observer).map_err(|e| format!("point [{}]: {e}", p.label));
+                if let Ok(PointEnd::Stopped) = r {
+                    running.fetch_sub(1, Ordering::SeqCst);
+                    return r;
+                }
                 running.fetch_sub(1, Ordering::SeqCst);
                 let d = done.fetch_add(1, Ordering::SeqCst) + 1;
                 observer.point_done(
@@ -388,13 +421,18 @@ pub fn execute(
             })
             .collect()
     });
+    let stopped = results.iter().filter(|r| matches!(r, Ok(PointEnd::Stopped))).count();
     let failures = results.into_iter().filter_map(Result::err).collect();
     let summaries = if options.skip_merge {
         points.iter().map(|p| finished(p, dir)).collect()
     } else {
         merge(points, dir)?
     };
-    Ok(SweepReport { summaries, failures })
+    Ok(SweepReport {
+        summaries,
+        failures,
+        stopped,
+    })
 }
 
 /// Write `dir/results.csv` from every finished point on disk; returns their summaries.
