@@ -150,7 +150,8 @@ class Result:
     replica 0 with time in mean free times, lengths (sigma) and periodic axes of the box, and
     per particle kind (0 gas, 1 impurity), radius, positions and velocities as (N, 3) arrays
     in sigma and sqrt(T-/m), y from -L_y/2 to L_y/2 with L_y the wall separation in sigma),
-    and the main numbers as attributes (None where a run was too short for an error bar)."""
+    and the main numbers as attributes (None where a run was too short for an error bar, and
+    Lambda None where it is undefined: `lambda_undefined` says why)."""
 
     def __init__(
         self,
@@ -164,7 +165,14 @@ class Result:
 
     chi = property(lambda self: self.summary["chi"], doc="Temperature ratio T0/T in the bulk.")
     chi_err = property(lambda self: self.summary["chi_err"], doc="Statistical error of chi.")
-    lambda_ = property(lambda self: self.summary["lambda"], doc="Thermal diffusion factor Lambda in the bulk.")
+    lambda_ = property(
+        lambda self: self.summary["lambda"],
+        doc="Thermal diffusion factor Lambda in the bulk (None with T+ = T-: see lambda_undefined).",
+    )
+    lambda_undefined = property(
+        lambda self: self.summary.get("lambda_undefined"),
+        doc="Why there is no Lambda (T+ = T-: no temperature gradient), else None.",
+    )
     lambda_err = property(lambda self: self.summary["lambda_err"], doc="Statistical error of Lambda.")
     theory = property(lambda self: self.summary["theory"], doc="The theory's chi and lambda for this case (or None).")
     heat_flux_spread = property(lambda self: self.summary["heat_flux_spread"], doc="Relative spread of q_y in the bulk.")
@@ -182,10 +190,8 @@ class Result:
         def show(x: Optional[float]) -> str:
             return "None" if x is None else f"{x:.5f}"
 
-        return (
-            f"Result(chi={show(self.chi)} ± {show(self.chi_err)}, "
-            f"lambda={show(self.lambda_)} ± {show(self.lambda_err)})"
-        )
+        lam = "undefined" if self.lambda_undefined else f"{show(self.lambda_)} ± {show(self.lambda_err)}"
+        return f"Result(chi={show(self.chi)} ± {show(self.chi_err)}, lambda={lam})"
 
 
 class Simulation:
@@ -251,6 +257,10 @@ class SweepError(ValueError):
         super().__init__(f"{first} ({len(errors)} of {len(results)} runs failed; the others are in .results)")
         self.results = results
         self.errors = errors
+
+    def __reduce__(self):
+        # Pickled (multiprocessing, concurrent.futures) with what it was made from.
+        return (SweepError, (self.results, self.errors))
 
 
 def sweep(settings: List[Mapping[str, Any]]) -> List[Result]:

@@ -18,9 +18,10 @@ class Result:
     profiles: Dict[str, npt.NDArray[Any]]
     snapshots: List[Dict[str, Any]]
     chi: float
-    chi_err: float
-    lambda_: float
-    lambda_err: float
+    chi_err: Optional[float]
+    lambda_: Optional[float]
+    lambda_err: Optional[float]
+    lambda_undefined: Optional[str]
     theory: Optional[Dict[str, Any]]
     heat_flux_spread: float
     pyy_spread: float

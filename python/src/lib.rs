@@ -275,7 +275,9 @@ fn usf<'py>(py: Python<'py>, alpha: f64, alpha0: f64, mu: f64, omega: f64, dim: 
 /// JSON is read as the TOML input it stands for, so that an error quotes the offending
 /// `key = value` rather than a position in the JSON text.
 fn parameters(settings: &str) -> PyResult<Parameters> {
-    let value: serde_json::Value = serde_json::from_str(settings).map_err(|e| value_error(format!("settings: {e}")))?;
+    let mut value: serde_json::Value =
+        serde_json::from_str(settings).map_err(|e| value_error(format!("settings: {e}")))?;
+    drop_nulls(&mut value);
     let text = toml::to_string(&value).map_err(|e| value_error(format!("settings: {e}")))?;
     let config = Config::from_toml(&text).map_err(|e| {
         if e.text.is_empty() {
@@ -285,6 +287,15 @@ fn parameters(settings: &str) -> PyResult<Parameters> {
         }
     })?;
     Parameters::new(&config).map_err(value_error)
+}
+
+/// Remove the keys whose value is null (None in Python): unset, as in a summary's `input` and
+/// `resolved`, which TOML has no way to write.
+fn drop_nulls(value: &mut serde_json::Value) {
+    if let serde_json::Value::Object(map) = value {
+        map.retain(|_, v| !v.is_null());
+        map.values_mut().for_each(drop_nulls);
+    }
 }
 
 /// Check settings without running them; returns the TOML text of the input.

@@ -239,3 +239,16 @@ def test_a_sweep_with_a_failed_run_keeps_the_others():
     assert failed is None and third.summary["case"] == "II"
     alone = granseg.Simulation(TINY).run()
     assert (first.chi, first.lambda_) == (alone.chi, alone.lambda_)
+
+
+def test_a_summary_input_runs_again_and_errors_pickle():
+    import pickle
+    first = granseg.Simulation(TINY).run()
+    # The resolved input holds nulls (unset wall speeds): they read as unset.
+    again = granseg.Simulation(first.summary["resolved"]).run()
+    assert (again.chi, again.lambda_) == (first.chi, first.lambda_)
+    flat = granseg.Simulation(TINY, geometry={"t_ratio": 1.0}).run()
+    assert flat.lambda_ is None and "no temperature gradient" in flat.lambda_undefined
+    assert "lambda=undefined" in repr(flat)
+    e = pickle.loads(pickle.dumps(granseg.SweepError([first, None], {1: "settings[1]: why"})))
+    assert e.errors == {1: "settings[1]: why"} and e.results[0].chi == first.chi and "1 of 2" in str(e)

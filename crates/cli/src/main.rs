@@ -115,6 +115,8 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        // The reader went away (`granseg theory ... | head`): not an error of ours.
+        Err(e) if e.chain().any(broken_pipe) => ExitCode::SUCCESS,
         Err(e)
             if e.downcast_ref::<granseg_theory::TheoryError>().is_some()
                 || e.downcast_ref::<UsageError>().is_some() =>
@@ -131,6 +133,21 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// Whether `e` is, or wraps (as a CSV writer's error does), a write to a closed pipe.
+fn broken_pipe(e: &(dyn std::error::Error + 'static)) -> bool {
+    use std::io::ErrorKind::BrokenPipe;
+    if let Some(csv) = e.downcast_ref::<csv::Error>() {
+        // csv's errors name no source: look at their kind.
+        return matches!(csv.kind(), csv::ErrorKind::Io(io) if io.kind() == BrokenPipe);
+    }
+    let inner = match e.downcast_ref::<std::io::Error>() {
+        Some(io) if io.kind() == BrokenPipe => return true,
+        Some(io) => io.get_ref().map(|inner| inner as &(dyn std::error::Error + 'static)),
+        None => e.source(),
+    };
+    inner.is_some_and(broken_pipe)
 }
 
 /// Help and version go to stdout with success; every other parse error is one line on

@@ -211,11 +211,12 @@ pub fn run(args: &RunArgs) -> Result<()> {
             stage.describe(&params)
         ));
     }
-    if let Some(table) = unused_table(&params) {
-        reporter.message(&format!(
-            "warning: [{table}] is not used by engine = \"{}\" (its values were checked all the same)",
-            params.engine.name()
-        ));
+    if let Some(warning) = params.unused_table_warning() {
+        // Shown also with --quiet: not a log line.
+        match &reporter.bar {
+            Some(bar) => bar.println(&warning),
+            None => eprintln!("{warning}"),
+        }
     }
     let result = prepared.execute(&reporter);
     if let Some(bar) = &reporter.bar {
@@ -277,15 +278,6 @@ pub fn run(args: &RunArgs) -> Result<()> {
     Ok(())
 }
 
-/// The engine table of the input that the chosen engine does not read, if it was given.
-fn unused_table(params: &Parameters) -> Option<&'static str> {
-    let c = &params.config;
-    match params.engine {
-        granseg_core::Engine::Dsmc => (c.md != Default::default()).then_some("md"),
-        granseg_core::Engine::Md => (c.dsmc != Default::default()).then_some("dsmc"),
-    }
-}
-
 fn print_summary(s: &serde_json::Value, out: &Path) {
     let num = |k: &str| s[k].as_f64().unwrap_or(f64::NAN);
     let theory = |k: &str| s["theory"][k].as_f64().map_or("-".to_string(), |v| format!("{v:.5}"));
@@ -295,20 +287,22 @@ fn print_summary(s: &serde_json::Value, out: &Path) {
         s["dim"],
         s["seed"]
     );
+    // A value the run could not give (an error bar of too short a run) prints as "-".
+    let show = |k: &str| s[k].as_f64().map_or("-".to_string(), |v| format!("{v:.5}"));
     println!(
-        "chi     = {:.5} +- {:.5}   theory {}",
-        num("chi"),
-        num("chi_err"),
+        "chi     = {} +- {}   theory {}",
+        show("chi"),
+        show("chi_err"),
         theory("chi")
     );
     match s["lambda_undefined"].as_str() {
         Some(why) => println!("Lambda  undefined: {why}"),
         None => println!(
-            "Lambda  = {:.5} +- {:.5}   theory {}   (|bulk - whole| = {:.5})",
-            num("lambda"),
-            num("lambda_err"),
+            "Lambda  = {} +- {}   theory {}   (|bulk - whole| = {})",
+            show("lambda"),
+            show("lambda_err"),
             theory("lambda"),
-            num("lambda_bulk_minus_whole")
+            show("lambda_bulk_minus_whole")
         ),
     }
     println!(

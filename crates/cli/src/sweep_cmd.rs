@@ -121,6 +121,14 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     if ranks.size > 1 && shard.is_some() {
         return Err(UsageError("--shard cannot be combined with mpirun: the ranks are the shards".into()).into());
     }
+    let mut warnings: Vec<String> = points.iter().filter_map(|p| p.params.unused_table_warning()).collect();
+    warnings.sort();
+    warnings.dedup();
+    if ranks.rank == 0 {
+        for warning in &warnings {
+            eprintln!("{warning} (in the sweep's points)");
+        }
+    }
     crate::output::create_out(&args.out)?;
     if ranks.rank == 0 {
         crate::output::write_atomically(&args.out.join("sweep.toml"), |w| w.write_all(text.as_bytes()))?;

@@ -192,16 +192,24 @@ pub fn run(cmd: &TheoryCommand, command: &str) -> Result<()> {
     match cmd {
         TheoryCommand::Chi(p) => write_one(&mut out, &chi_table(p)?, p.common.format, command),
         TheoryCommand::Lambda(p) => write_one(&mut out, &lambda_table(p)?, p.common.format, command),
-        TheoryCommand::Coefficients(c) => write_one(
-            &mut out,
-            &coefficient_table(&c.point, c.thermostat.into())?,
-            c.point.common.format,
-            command,
-        ),
+        TheoryCommand::Coefficients(c) => {
+            let table = coefficient_table(&c.point, c.thermostat.into())?;
+            table.write(&mut out, c.point.common.format, command, &coefficient_units())?;
+            Ok(())
+        }
         TheoryCommand::Marginal(m) => write_one(&mut out, &marginal_table(m)?, m.common.format, command),
         TheoryCommand::Profile(p) => profile(&mut out, p, command),
         TheoryCommand::Figures(f) => run_figures(&mut out, f, command),
     }
+}
+
+/// The units of the coefficient table: those of every table, and how the diffusion
+/// coefficients are reduced.
+fn coefficient_units() -> String {
+    format!(
+        "{UNITS}; D0* = m0^2 nu D0/(rho T), DT* = rho nu D^T/(n0 T), D* = m0 nu D/(n0 T), rho = m n \
+         (VGK14 below eq. Lrel); A, B, C, D: the dimensionless functions of A7-A14"
+    )
 }
 
 fn write_one(out: &mut dyn Write, table: &Table, format: Format, command: &str) -> Result<()> {
@@ -458,7 +466,8 @@ pub fn marginal_rows(
 const PROFILE_UNITS: &str =
     "sigma = m = 1 (gas); y in mean free paths lambda of the mean density (d = 3: 1/(sqrt(2) pi n sigma^2), d = 2: \
 1/(2 sqrt(2) n sigma)); T in units of T-; n in units of the mean density; n0/n in units of N0/N; xi^2 in units of \
-(T-/m)^(3/2)/lambda; u_x in units of sqrt(T-/m) with the walls at -/+ (U+ - U-)/2";
+(T-/m)^(3/2)/lambda; u_x in units of sqrt(T-/m) with the walls at -/+ (U+ - U-)/2; pressure p in units of \
+n T-; wall_speed_difference U+ - U- in units of sqrt(T-/m)";
 
 /// One profile: the positions and every field along them.
 struct ProfileData {
@@ -511,6 +520,10 @@ fn profile(out: &mut dyn Write, p: &ProfileArgs, command: &str) -> Result<()> {
     );
     if p.point.common.format == Format::Json {
         let objects: Vec<serde_json::Value> = data.iter().map(profile_json).collect();
+        let title = title.replace(
+            "(noise_or_flow: xi^2 for Case I, u_x for Case II)",
+            "(noise_intensity: xi^2 for Case I, flow_velocity: u_x for Case II)",
+        );
         write_json_document(out, &title, command, PROFILE_UNITS, "rows", objects.into())?;
         return Ok(());
     }

@@ -280,6 +280,56 @@ fn outputs_md_documents_every_key_and_column() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// The table of the engine a run does not use gets a warning, also with --quiet (its values
+/// are checked, and ignored); in a sweep, once for all its points.
+#[test]
+fn an_unused_engine_table_is_a_warning() {
+    let dir = scratch("unused");
+    let input = dir.join("in.toml");
+    std::fs::write(
+        &input,
+        tiny_md() + "[md]\nimpurities = 250\n[dsmc]\nforcing_memory = 500\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let o = granseg(&[
+        "run",
+        input.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("warning: [dsmc] is not used by engine = \"md\""),
+        "{stderr}"
+    );
+    let sweep = dir.join("sweep.toml");
+    let base = TINY
+        .replace("[", "[base.")
+        .replace("engine = \"dsmc\"", "[base]\nengine = \"dsmc\"");
+    let text = format!(
+        "[sweep]\nseed = 1\ncases = [\"I\"]\n[sweep.vary]\n\"impurity.mu\" = [1.0, 2.0]\n{base}[base.md]\nphi = 0.01\n"
+    );
+    std::fs::write(&sweep, text).unwrap();
+    let o = granseg(&[
+        "sweep",
+        sweep.to_str().unwrap(),
+        "--out",
+        dir.join("s").to_str().unwrap(),
+        "--quiet",
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert_eq!(
+        stderr.matches("warning: [md] is not used by engine = \"dsmc\"").count(),
+        1,
+        "{stderr}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// TINY as an MD input of 500 gas particles.
 fn tiny_md() -> String {
     TINY.replace("engine = \"dsmc\"", "engine = \"md\"")

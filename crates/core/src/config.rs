@@ -114,10 +114,11 @@ pub struct MdConfig {
     /// TC model: a collision within this time (mean free times) of a particle's previous one
     /// is elastic; default 1e-5.
     pub tc: Option<f64>,
-    /// Mean number of particles per cell; default 1.
+    /// Mean number of particles per cell; default 0.6 (`params::DEFAULT_CELL_OCCUPANCY`).
     pub cell_occupancy: Option<f64>,
     /// Case I: time between white-noise kicks, in mean free times; default 0.1.
     pub kick_interval: Option<f64>,
+    /// Case I: memory of the running averages behind the noise, in kicks; default 10.
     pub forcing_memory: Option<f64>,
     /// Time between samples of the moments, in mean free times; default 0.2.
     pub sample_interval: Option<f64>,

@@ -85,9 +85,9 @@ fn write_profile_rows(
     write_atomically(path, |w| {
         writeln!(
             w,
-            "# granseg {} profiles, engine {:?}, case {}",
+            "# granseg {} profiles, engine {}, case {}",
             env!("CARGO_PKG_VERSION"),
-            params.engine,
+            params.engine.name(),
             params.case.name()
         )?;
         if let Some(why) = why {

@@ -285,6 +285,20 @@ impl Parameters {
         self.mechanics.dim
     }
 
+    /// A warning if the input gives the table of the engine it does not use (`[md]` with
+    /// engine = "dsmc", `[dsmc]` with engine = "md"): its values were checked, and are ignored.
+    pub fn unused_table_warning(&self) -> Option<String> {
+        let c = &self.config;
+        let unused = match self.engine {
+            Engine::Dsmc => (c.md != MdConfig::default()).then_some("md"),
+            Engine::Md => (c.dsmc != DsmcConfig::default()).then_some("dsmc"),
+        }?;
+        Some(format!(
+            "warning: [{unused}] is not used by engine = \"{}\" (its values were checked, and are ignored)",
+            self.engine.name()
+        ))
+    }
+
     /// The input with every default filled in: a complete, valid input that runs the same
     /// simulation to the last bit (echoed in the outputs beside the input as given). Only the
     /// engine's own table is kept; Case II wall speeds left to the calibration stay unset (the
