@@ -1,7 +1,7 @@
 //! `granseg run` and `granseg bench dsmc` as a user runs them.
 
 use serde_json::Value;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn granseg(args: &[&str]) -> Output {
@@ -87,6 +87,20 @@ fn a_tiny_run_writes_profiles_and_summary() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// `granseg run INPUT --out OUT --quiet`, which must succeed; its stderr (warnings).
+fn run_quiet(input: &Path, out: &Path) -> String {
+    let o = granseg(&[
+        "run",
+        input.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(o.status.success(), "{stderr}");
+    stderr
+}
+
 /// The data rows of a profiles.csv, and its resolved input (the `#   ` lines after the
 /// "# resolved input" line).
 fn rows_and_resolved(csv: &str) -> (Vec<&str>, String) {
@@ -111,14 +125,7 @@ fn the_resolved_input_runs_the_same_simulation() {
         let input = dir.join(format!("{name}.toml"));
         std::fs::write(&input, &text).unwrap();
         let first = dir.join(format!("{name}-first"));
-        let o = granseg(&[
-            "run",
-            input.to_str().unwrap(),
-            "--out",
-            first.to_str().unwrap(),
-            "--quiet",
-        ]);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        run_quiet(&input, &first);
         let csv = std::fs::read_to_string(first.join("profiles.csv")).unwrap();
         let (rows, resolved) = rows_and_resolved(&csv);
         for key in ["replicas = 2", "bins = 40", "blocks = 10", &format!("[{name}]")] {
@@ -134,14 +141,7 @@ fn the_resolved_input_runs_the_same_simulation() {
         let again = dir.join(format!("{name}-resolved.toml"));
         std::fs::write(&again, &resolved).unwrap();
         let second = dir.join(format!("{name}-second"));
-        let o = granseg(&[
-            "run",
-            again.to_str().unwrap(),
-            "--out",
-            second.to_str().unwrap(),
-            "--quiet",
-        ]);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        run_quiet(&again, &second);
         let csv_again = std::fs::read_to_string(second.join("profiles.csv")).unwrap();
         let (rows_again, resolved_again) = rows_and_resolved(&csv_again);
         assert_eq!(rows_again, rows, "{name}: the same profiles");
@@ -249,14 +249,7 @@ fn outputs_md_documents_every_key_and_column() {
         let input = dir.join(format!("{name}.toml"));
         std::fs::write(&input, text).unwrap();
         let out = dir.join(name);
-        let o = granseg(&[
-            "run",
-            input.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--quiet",
-        ]);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        run_quiet(&input, &out);
         let summary: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
         let counters = summary["engine_counters"].as_object().unwrap();
         for key in summary.as_object().unwrap().keys().chain(counters.keys()) {
@@ -292,15 +285,7 @@ fn an_unused_engine_table_is_a_warning() {
     )
     .unwrap();
     let out = dir.join("out");
-    let o = granseg(&[
-        "run",
-        input.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-    ]);
-    let stderr = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.success(), "{stderr}");
+    let stderr = run_quiet(&input, &out);
     assert!(
         stderr.contains("warning: [dsmc] is not used by engine = \"md\""),
         "{stderr}"
