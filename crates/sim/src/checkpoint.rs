@@ -38,7 +38,8 @@ pub enum Stage {
 }
 
 impl Stage {
-    /// For log lines: "3 of 10 tenths of the warmup", "warmup and 4 of 10 sampling blocks".
+    /// For log lines: "3 of 10 tenths of the warmup", "the warmup and 4 of 10 sampling
+    /// blocks".
     pub fn describe(&self, params: &Parameters) -> String {
         match *self {
             Stage::Warmup { tenths } => format!("{tenths} of 10 tenths of the warmup"),
@@ -82,7 +83,8 @@ pub(crate) type Replicas = Vec<Box<dyn Replica>>;
 /// The file: what it belongs to, then the state.
 #[derive(Deserialize)]
 struct Saved {
-    version: String,
+    /// `written_by()` (read first, on its own, by `Checkpoint::load`).
+    _version: String,
     /// The run's resolved input (TOML).
     input: String,
     progress: Progress,
@@ -180,15 +182,17 @@ impl Checkpoint {
             Err(e) if matches!(e.kind(), ErrorKind::NotFound | ErrorKind::NotADirectory) => return Ok(None),
             Err(e) => return Err(self.unreadable(e)),
         };
-        let saved: Saved = postcard::from_bytes(&bytes).map_err(|e| self.unreadable(e))?;
+        // The version first, on its own: another version's state need not even decode.
+        let (version, _) = postcard::take_from_bytes::<String>(&bytes).map_err(|e| self.unreadable(e))?;
         let ours = written_by();
-        if saved.version != ours {
+        if version != ours {
             return Err(CheckpointError::OtherVersion {
                 path: self.path.clone(),
-                found: saved.version,
+                found: version,
                 ours,
             });
         }
+        let saved: Saved = postcard::from_bytes(&bytes).map_err(|e| self.unreadable(e))?;
         let input = params.resolved().to_toml();
         if saved.input != input {
             return Err(CheckpointError::OtherInput {

@@ -210,3 +210,30 @@ fn a_stop_during_the_calibration_or_a_failed_save_keeps_nothing_and_says_why() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A checkpoint of another granseg version or checkpoint format is refused by name, even
+/// when the rest of it would not decode.
+#[test]
+fn a_checkpoint_of_another_version_is_refused_by_name() {
+    let p = params(&input("I", 0.8, 0.8, 2.0, 10.0, 3.0, RUN, ""));
+    let dir = scratch("version");
+    let checkpoint = Checkpoint::at(dir.join("checkpoint.bin"));
+    // postcard: a varint length, then the UTF-8 bytes; then anything.
+    let old = "0.0.1 (checkpoint format 0)";
+    let mut bytes = vec![old.len() as u8];
+    bytes.extend_from_slice(old.as_bytes());
+    bytes.extend_from_slice(&[0xff; 16]);
+    std::fs::write(checkpoint.path(), bytes).unwrap();
+    match Run::with_checkpoint(&p, checkpoint) {
+        Err(RunError::Checkpoint(e @ CheckpointError::OtherVersion { .. })) => {
+            assert!(
+                e.to_string()
+                    .contains("was written by granseg 0.0.1 (checkpoint format 0)"),
+                "{e}"
+            )
+        }
+        Err(e) => panic!("{e}"),
+        Ok(_) => panic!("another version's checkpoint was taken"),
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
