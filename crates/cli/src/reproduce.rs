@@ -2,6 +2,7 @@
 //! squares, MD triangles; open symbols Case I, solid Case II; dashed lines Case I, solid Case
 //! II), the data behind them, and a report of simulation against theory point by point.
 
+use crate::interrupt::{Stop, SWEEP_STOPPING};
 use crate::plot::{self, Figure, Line, Marker};
 use crate::UsageError;
 use anyhow::Result;
@@ -14,8 +15,6 @@ use serde_json::Value;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 
 #[derive(Debug, Args)]
 pub struct ReproduceArgs {
@@ -161,10 +160,9 @@ fn read(v: &Value, key: &str) -> (f64, f64) {
     )
 }
 
-/// Log lines per point; stops the sweep when `stop` is set (by a signal).
+/// Log lines per point; stops the sweep when a signal asks to.
 struct Log {
-    stop: Arc<AtomicBool>,
-    announced: AtomicBool,
+    stop: Stop,
 }
 
 impl SweepObserver for Log {
@@ -173,14 +171,7 @@ impl SweepObserver for Log {
     }
 
     fn cancelled(&self) -> bool {
-        let stop = self.stop.load(Ordering::Relaxed);
-        if stop && !self.announced.swap(true, Ordering::Relaxed) {
-            eprintln!(
-                "interrupted: stopping the points in flight at the end of their current stretch \
-                 (their checkpoints keep the work); interrupt again to quit at once"
-            );
-        }
-        stop
+        self.stop.requested(|| eprintln!("{SWEEP_STOPPING}"))
     }
 }
 
@@ -282,10 +273,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
             shard: None,
             skip_merge: false,
         },
-        &Log {
-            stop: crate::interrupt::stop_flag()?,
-            announced: AtomicBool::new(false),
-        },
+        &Log { stop: Stop::install()? },
     )
     .map_err(|e| anyhow::anyhow!("{e}"))?;
     if report.stopped > 0 {

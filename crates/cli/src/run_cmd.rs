@@ -1,5 +1,6 @@
 //! `granseg run input.toml --out DIR`: one simulation, its profiles and its summary.
 
+use crate::interrupt::Stop;
 use crate::{Interrupted, UsageError};
 use anyhow::Result;
 use clap::Args;
@@ -8,8 +9,7 @@ use granseg_sim::{Checkpoint, Observer};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
 /// The checkpoint's file name in the output folder.
@@ -106,12 +106,11 @@ struct Reporter {
     /// The collisions done when this session started (a resumed run starts above 0), so
     /// that the rate is this session's.
     first: AtomicU64,
-    stop: Arc<AtomicBool>,
-    announced: AtomicBool,
+    stop: Stop,
 }
 
 impl Reporter {
-    fn new(quiet: bool, stop: Arc<AtomicBool>) -> Self {
+    fn new(quiet: bool, stop: Stop) -> Self {
         let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
             let bar = ProgressBar::new(1);
             bar.set_style(
@@ -128,7 +127,6 @@ impl Reporter {
             decile: AtomicU64::new(0),
             first: AtomicU64::new(u64::MAX),
             stop,
-            announced: AtomicBool::new(false),
         }
     }
 }
@@ -174,15 +172,13 @@ impl Observer for Reporter {
     /// Whether a signal asked to stop; the first time, says so (from the progress thread or
     /// from the run's own check, whichever sees it first).
     fn cancelled(&self) -> bool {
-        let stop = self.stop.load(Ordering::Relaxed);
-        if stop && !self.announced.swap(true, Ordering::Relaxed) {
+        self.stop.requested(|| {
             self.message(
                 "interrupted: stopping at the end of the current stretch of the run (a tenth of the \
                  warmup, a Case II calibration round or a sampling block) to save its checkpoint; \
                  interrupt again to quit at once",
-            );
-        }
-        stop
+            )
+        })
     }
 }
 
@@ -198,7 +194,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
     let prepared = granseg_sim::Run::with_checkpoint(&params, checkpoint.clone())
         .map_err(|e| UsageError(format!("{}: {e}", args.input.display())))?;
     let fresh = crate::output::create_out(&args.out)?;
-    let reporter = Reporter::new(args.quiet, crate::interrupt::stop_flag()?);
+    let reporter = Reporter::new(args.quiet, Stop::install()?);
     if !args.quiet {
         for line in params.config.to_toml().lines().filter(|l| !l.trim().is_empty()) {
             reporter.message(&format!("input: {line}"));

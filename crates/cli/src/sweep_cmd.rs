@@ -1,5 +1,6 @@
 //! `granseg sweep sweep.toml --out DIR`: many runs, in parallel, resumable.
 
+use crate::interrupt::{Stop, SWEEP_STOPPING};
 use crate::{Interrupted, UsageError};
 use anyhow::Result;
 use clap::Args;
@@ -7,8 +8,6 @@ use granseg_sim::sweep::{self, SweepFile, SweepObserver, SweepOptions};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 
 pub const SWEEP_HELP: &str = "\
 A sweep file holds a [sweep] table and a [base] table; [base] is a whole `granseg run` input
@@ -63,23 +62,16 @@ fn parse_shard(text: &str) -> Result<(usize, usize)> {
 struct Reporter {
     bar: Option<ProgressBar>,
     quiet: bool,
-    stop: Arc<AtomicBool>,
-    announced: AtomicBool,
+    stop: Stop,
 }
 
 impl SweepObserver for Reporter {
     /// Whether a signal asked to stop; the first time, says so.
     fn cancelled(&self) -> bool {
-        let stop = self.stop.load(Ordering::Relaxed);
-        if stop && !self.announced.swap(true, Ordering::Relaxed) {
-            let line = "interrupted: stopping the points in flight at the end of their current stretch \
-                        (their checkpoints keep the work); interrupt again to quit at once";
-            match &self.bar {
-                Some(bar) => bar.println(line),
-                None => eprintln!("{line}"),
-            }
-        }
-        stop
+        self.stop.requested(|| match &self.bar {
+            Some(bar) => bar.println(SWEEP_STOPPING),
+            None => eprintln!("{SWEEP_STOPPING}"),
+        })
     }
 
     fn point_done(&self, done: usize, running: usize, total: usize, label: &str, seconds: f64) {
@@ -114,8 +106,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     let reporter = Reporter {
         bar,
         quiet: args.quiet,
-        stop: crate::interrupt::stop_flag()?,
-        announced: AtomicBool::new(false),
+        stop: Stop::install()?,
     };
     let ranks = Ranks::start();
     if ranks.size > 1 && shard.is_some() {
