@@ -298,10 +298,20 @@ fn drop_nulls(value: &mut serde_json::Value) {
     }
 }
 
-/// Check settings without running them; returns the TOML text of the input.
+/// Check settings without running them; returns the TOML text of the input. A table of the
+/// engine not chosen (`md` for DSMC, `dsmc` for MD) is a UserWarning, as `granseg run` warns:
+/// its values are checked, and ignored.
 #[pyfunction]
-fn validate(settings: &str) -> PyResult<String> {
-    Ok(parameters(settings)?.config.to_toml())
+fn validate(py: Python<'_>, settings: &str) -> PyResult<String> {
+    let params = parameters(settings)?;
+    if let Some(warning) = params.unused_table_warning() {
+        let text = warning.strip_prefix("warning: ").unwrap_or(&warning);
+        let text = std::ffi::CString::new(text).expect("no NUL in the warning");
+        // Stack level 2: the line that made the Simulation, not granseg's own.
+        let category = py.get_type::<pyo3::exceptions::PyUserWarning>();
+        PyErr::warn(py, &category, &text, 2)?;
+    }
+    Ok(params.config.to_toml())
 }
 
 /// Calls the Python callback (with the GIL); `cancel` is also set by Ctrl-C (`watch`).

@@ -128,6 +128,20 @@ def test_bad_settings_and_stopping():
         granseg.Simulation(TINY, **{"run.sample": 2000}).run(callback=lambda done, total: False)
 
 
+def test_an_unused_engine_table_is_a_warning():
+    # As `granseg run` warns: the table of the engine not chosen is checked, and ignored.
+    with pytest.warns(UserWarning, match=r'\[md\] is not used by engine = "dsmc"') as caught:
+        granseg.Simulation(TINY, **{"md.kick_interval": 0.05})
+    assert caught[0].filename == __file__, "the warning points at the caller's line"
+    with pytest.raises(ValueError, match="md.kick_interval"):
+        granseg.Simulation(TINY, **{"md.kick_interval": -1.0})
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        granseg.Simulation(TINY)
+
+
 def test_settings_errors_name_the_key():
     with pytest.raises(ValueError, match=r"settings: `particles = 1.5`: invalid type"):
         granseg.Simulation(TINY, **{"run.particles": 1.5})

@@ -51,7 +51,7 @@ impl Stage {
 }
 
 /// What a run has done up to the end of a stretch, beside the replicas themselves.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Serialize, Deserialize)]
 pub(crate) struct Progress {
     pub stage: Stage,
     /// The finished sampling blocks, by replica.
