@@ -127,6 +127,46 @@ fn estimate(a: &ExperimentArgs) -> Result<Estimate> {
     })
 }
 
+/// Where the set-up leaves the conditions of sec. V (the numbers are still computed): a dilute
+/// gas (V.A: φ = 10⁻² or less), a bulk many mean free paths wide (V.A: B small, h ≫ λ; the paper
+/// takes B = 0.1), an amplitude no larger than a ball (V.B) and a wall acceleration above
+/// gravity (V.B: Γ = γg with γ > 1); and a box that holds a gas at all.
+fn warnings(e: &Estimate, a: &ExperimentArgs) -> Vec<String> {
+    let mut w = Vec::new();
+    if e.phi > 0.01 {
+        w.push(format!(
+            "phi = {} is above the dilute gas of sec. V.A (phi = 1e-2 or less), which the Boltzmann theory describes",
+            e.phi
+        ));
+    }
+    if e.b > 0.1 {
+        w.push(format!(
+            "B = {} puts only {:.2} mean free paths between the walls: sec. V.A needs B small (h >> lambda, the paper takes B = 0.1) for a bulk beyond the boundary layers",
+            e.b,
+            1.0 / e.b
+        ));
+    }
+    if e.height < e.sigma || e.particles < 1.0 {
+        w.push(format!(
+            "the box (h = {:.3e} m, {:.3e} balls of sigma = {} m) holds no gas",
+            e.height, e.particles, e.sigma
+        ));
+    }
+    if a.amplitude > e.sigma {
+        w.push(format!(
+            "the amplitude A = {} m is larger than a ball (sigma = {} m); sec. V.B suggests A no larger than the ball size",
+            a.amplitude, e.sigma
+        ));
+    }
+    if e.gamma <= 1.0 {
+        w.push(format!(
+            "Gamma/g = {:.4} is not above 1: sec. V.B needs the wall acceleration A omega^2 larger than gravity",
+            e.gamma
+        ));
+    }
+    w
+}
+
 /// The estimate as one CSV row, after `#` lines with the version, the command and the units.
 fn write_csv(e: &Estimate) -> Result<()> {
     let mut t = Table::new(
@@ -184,6 +224,10 @@ fn write_csv(e: &Estimate) -> Result<()> {
 
 pub fn run(a: &ExperimentArgs) -> Result<()> {
     let e = estimate(a)?;
+    let warnings = warnings(&e, a);
+    for w in &warnings {
+        eprintln!("warning: {w}");
+    }
     if a.format == Format::Json {
         let v = json!({
             "granseg_version": env!("CARGO_PKG_VERSION"),
@@ -197,6 +241,7 @@ pub fn run(a: &ExperimentArgs) -> Result<()> {
             "exact_particles": e.particles_exact,
             "angular_frequency": e.omega, "gamma_over_g": e.gamma, "speed": e.speed,
             "steel_mass_from_density": e.steel_mass_from_density,
+            "warnings": warnings,
         });
         println!("{}", serde_json::to_string_pretty(&v)?);
         return Ok(());
@@ -261,11 +306,11 @@ pub fn run(a: &ExperimentArgs) -> Result<()> {
         e.particles / e.particles_exact
     );
     println!(
-        "  - a steel ball (7850 kg/m^3) of this diameter weighs {:.3e} kg; the paper's m = 2.83e-5 kg would be",
-        e.steel_mass_from_density
+        "  - a steel ball (7850 kg/m^3) of this diameter weighs {:.3e} kg; m = {:.3e} kg would be a",
+        e.steel_mass_from_density, e.mass
     );
     println!(
-        "    a {:.2} mm ball. The mass sets the time scale, not the dimensions.",
+        "    {:.2} mm steel ball. The mass sets the time scale, not the dimensions.",
         1e3 * (6.0 * e.mass / (7850.0 * PI)).cbrt()
     );
     Ok(())
@@ -298,5 +343,26 @@ mod tests {
         assert!((e.speed - 11.24).abs() < 0.01, "v = {}", e.speed);
         // Γ/g = (2π·80)²·1e-3/9.81 = 25.76, not the paper's 23.
         assert!((e.gamma - 25.76).abs() < 0.01, "Γ/g = {}", e.gamma);
+        assert!(warnings(&e, &paper()).is_empty(), "the paper's set-up meets sec. V");
+    }
+
+    #[test]
+    fn warns_where_the_set_up_leaves_section_v() {
+        let a = ExperimentArgs {
+            phi: 0.4,
+            b: 2.0,
+            amplitude: 2e-3,
+            frequency: 10.0,
+            ..paper()
+        };
+        let w = warnings(&estimate(&a).unwrap(), &a);
+        // Dense, no bulk, no gas (h = 0.625 mm < sigma, N = 0.049), A > sigma, Γ/g = 0.80.
+        assert_eq!(w.len(), 5, "{w:#?}");
+        for (warning, names) in w
+            .iter()
+            .zip(["phi = 0.4", "B = 2", "holds no gas", "A = 0.002", "Gamma/g = 0.8049"])
+        {
+            assert!(warning.contains(names), "{warning}");
+        }
     }
 }

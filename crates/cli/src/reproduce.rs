@@ -9,7 +9,7 @@ use anyhow::Result;
 use base64::Engine as _;
 use clap::Args;
 use granseg_sim::sweep::{self, SweepFile, SweepObserver, SweepOptions};
-use granseg_theory::{chi, lambda, marginal_mu, Case, Dim, MarginalScan, Mechanics};
+use granseg_theory::{chi, lambda, marginal_mu, number_text, Case, Dim, MarginalScan, Mechanics};
 use plotters::style::RGBColor;
 use serde_json::Value;
 use std::collections::BTreeMap;
@@ -598,8 +598,8 @@ fn write_figure_csv(path: &Path, fig: &Figure, data: &Data) -> Result<()> {
                     &line.label,
                     case,
                     "",
-                    &format!("{x}"),
-                    &format!("{y}"),
+                    &number_text(x),
+                    &number_text(y),
                     "",
                     "",
                 ])?;
@@ -611,10 +611,10 @@ fn write_figure_csv(path: &Path, fig: &Figure, data: &Data) -> Result<()> {
                 series,
                 case.name(),
                 engine,
-                &format!("{x}"),
-                &format!("{y}"),
-                &format!("{err}"),
-                &format!("{theory}"),
+                &number_text(*x),
+                &number_text(*y),
+                &number_text(*err),
+                &number_text(*theory),
             ])?;
         }
         csv.flush()

@@ -2,6 +2,7 @@
 //! (an object with the version, command and units, and the rows as an array of objects).
 
 use clap::ValueEnum;
+use granseg_theory::number_text;
 use serde_json::{Map, Value};
 use std::io::Write;
 
@@ -71,10 +72,10 @@ impl Cell {
     /// Full precision (shortest representation that round-trips).
     fn exact(&self) -> String {
         match self {
-            Cell::Num(x) => format!("{x}"),
+            Cell::Num(x) => number_text(*x),
             Cell::Int(i) => i.to_string(),
             Cell::Text(s) => s.clone(),
-            Cell::List(v) => v.iter().map(|x| format!("{x}")).collect::<Vec<_>>().join(";"),
+            Cell::List(v) => v.iter().map(|&x| number_text(x)).collect::<Vec<_>>().join(";"),
             Cell::Null => String::new(),
         }
     }

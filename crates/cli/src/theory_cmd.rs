@@ -537,6 +537,8 @@ fn profile(out: &mut dyn Write, p: &ProfileArgs, command: &str) -> Result<()> {
             "density",
             "impurity_fraction",
             "noise_or_flow",
+            "pressure",
+            "wall_speed_difference",
         ]),
     );
     for d in &data {
@@ -551,9 +553,12 @@ fn profile(out: &mut dyn Write, p: &ProfileArgs, command: &str) -> Result<()> {
                     d.density[i],
                     d.impurity_fraction[i],
                     d.forcing[i],
+                    d.pressure,
                 ]
                 .map(Cell::from),
             );
+            // Case II only (the walls of Case I are at rest): empty in CSV, "-" in the table.
+            row.push(Cell::from(d.wall_speed_difference));
             t.push(row);
         }
     }

@@ -118,6 +118,23 @@ fn profile_json_has_arrays_and_wall_speed() {
     assert_eq!(rows[0]["temperature"].as_array().unwrap().len(), 7);
     assert!(rows[0]["noise_intensity"].is_array() && rows[0]["wall_speed_difference"].is_null());
     assert!(rows[1]["flow_velocity"].is_array() && rows[1]["wall_speed_difference"].as_f64().unwrap() > 0.0);
+    // The CSV holds them too: p in every row, U+ - U- in the Case II rows only.
+    let csv = stdout_ok(&["theory", "profile", "--points", "7", "--format", "csv"]);
+    let mut lines = csv.lines().filter(|l| !l.starts_with('#'));
+    assert!(lines
+        .next()
+        .unwrap()
+        .ends_with(",noise_or_flow,pressure,wall_speed_difference"));
+    let csv_rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(csv_rows.len(), 14);
+    for (k, row) in csv_rows.iter().enumerate() {
+        let profile = &rows[k / 7];
+        assert_eq!(row[13].parse::<f64>().unwrap(), profile["pressure"].as_f64().unwrap());
+        match profile["wall_speed_difference"].as_f64() {
+            None => assert_eq!(row[14], "", "no wall speeds in Case I"),
+            Some(u) => assert_eq!(row[14].parse::<f64>().unwrap(), u),
+        }
+    }
 }
 
 #[test]
@@ -272,8 +289,22 @@ fn experiment_reproduces_section_v() {
     for key in ["mean_free_path", "gamma_over_g", "speed"] {
         assert!(v[key].as_f64().unwrap() > 0.0, "{key}");
     }
+    assert_eq!(v["warnings"], serde_json::json!([]), "the paper's set-up meets sec. V");
+    assert!(out.stderr.is_empty(), "{}", String::from_utf8_lossy(&out.stderr));
     let text = stdout_ok(&["experiment"]);
     assert!(text.contains("the paper states 23") && text.contains("h^3/4"));
+    // A set-up outside sec. V is still computed, with a warning on stderr and in the JSON.
+    let dense = granseg(&["experiment", "--phi", "0.05", "--format", "json"]);
+    assert!(dense.status.success());
+    let v: Value = serde_json::from_slice(&dense.stdout).unwrap();
+    assert!(v["warnings"][0]
+        .as_str()
+        .unwrap()
+        .starts_with("phi = 0.05 is above the dilute gas"));
+    assert!(String::from_utf8_lossy(&dense.stderr).starts_with("warning: phi = 0.05"));
+    // The mass note speaks of the mass given, not of the paper's.
+    let light = stdout_ok(&["experiment", "--mass", "1e-6"]);
+    assert!(light.contains("m = 1.000e-6 kg would be a") && light.contains("0.62 mm steel ball"));
     let bad = granseg(&["experiment", "--phi", "-1"]);
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("--phi = -1 is outside the allowed range"));

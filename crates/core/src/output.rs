@@ -136,7 +136,7 @@ fn write_profile_rows(
                 b.t0,
                 b.chi,
             ];
-            let mut record: Vec<String> = values.iter().map(|v| format!("{v}")).collect();
+            let mut record: Vec<String> = values.iter().map(|&v| granseg_theory::number_text(v)).collect();
             record.push(u8::from(in_bulk).to_string());
             csv.write_record(&record)?;
         }

@@ -489,7 +489,7 @@ fn write_results(path: &Path, points: &[Point], summaries: &[Option<serde_json::
         csv.write_record(RESULT_COLUMNS)?;
         for (p, s) in points.iter().zip(summaries) {
             let Some(s) = s else { continue };
-            let num = |v: &serde_json::Value| v.as_f64().map_or(String::new(), |x| format!("{x}"));
+            let num = |v: &serde_json::Value| v.as_f64().map_or(String::new(), granseg_theory::number_text);
             let m = &p.params.mechanics;
             csv.write_record([
                 p.id.clone(),

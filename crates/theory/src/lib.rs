@@ -29,7 +29,7 @@ pub mod shear;
 pub mod temperature_ratio;
 
 pub use diffusion::{CollisionFrequencies, DiffusionCoefficients, Thermostat};
-pub use error::TheoryError;
+pub use error::{number_text, TheoryError};
 pub use mechanics::{Case, Dim, Mechanics};
 
 /// Range checks shared with front ends (CLI, Python), so that every layer reports a bad

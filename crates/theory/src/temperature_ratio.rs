@@ -3,7 +3,7 @@
 use crate::cooling::{chi_of_zero_zeta0, zeta0_star, zeta_star};
 use crate::root::{bracket_geometric, brent, RootFailure};
 use crate::shear::{chi_ii_residual, GasShear};
-use crate::{Case, Mechanics, TheoryError};
+use crate::{number_text, Case, Mechanics, TheoryError};
 
 /// χ for the given case: [`chi_case_i`] or [`chi_case_ii`].
 pub fn chi(m: &Mechanics, case: Case) -> Result<f64, TheoryError> {
@@ -14,9 +14,10 @@ pub fn chi(m: &Mechanics, case: Case) -> Result<f64, TheoryError> {
 }
 
 fn context(m: &Mechanics) -> String {
+    let [alpha, alpha0, mu, omega] = [m.alpha, m.alpha0, m.mu, m.omega].map(number_text);
     format!(
-        "alpha = {}, alpha0 = {}, mu = {}, omega = {}, d = {}",
-        m.alpha, m.alpha0, m.mu, m.omega, m.dim
+        "alpha = {alpha}, alpha0 = {alpha0}, mu = {mu}, omega = {omega}, d = {}",
+        m.dim
     )
 }
 
@@ -37,7 +38,8 @@ fn failure(equation: &'static str, m: &Mechanics, low: f64, high: f64, e: RootFa
 
 /// Case I (white noise with equal ξ² for both species): the root of χ ζ0*(χ) = μ ζ* (VGK14
 /// eq. 3.3). The root is unique: it lies above χ_0 = μq/(1−q), where ζ0* ≥ 0, and χζ0*(χ)
-/// increases there; the bracket starts at χ_0 and doubles until it holds the root.
+/// increases there; the bracket starts at χ_0 and doubles until it holds the root (or the
+/// balance is no longer a finite number).
 pub fn chi_case_i(m: &Mechanics) -> Result<f64, TheoryError> {
     const EQ: &str = "chi zeta0*(chi) = mu zeta* (eq. 3.3)";
     let target = m.mu * zeta_star(m);
@@ -50,7 +52,7 @@ pub fn chi_case_i(m: &Mechanics) -> Result<f64, TheoryError> {
     let mut high = 2.0 * low;
     while balance(high) < 0.0 {
         high *= 2.0;
-        if high > 1e12 * low {
+        if !balance(high).is_finite() {
             return Err(failure(EQ, m, low, high, RootFailure::NoBracket));
         }
     }
@@ -60,14 +62,17 @@ pub fn chi_case_i(m: &Mechanics) -> Result<f64, TheoryError> {
 /// Case II (boundary shear, Grad's method for uniform shear flow): the root of the closed
 /// equation ζ*F(χ) = 0 of FORMULAS.md sec. 2.3, which combines the trace, xy and yy moment
 /// equations of the impurity; eq. (3.4) then holds at the root. The bracket is searched
-/// geometrically outward from χ_I (up to a factor 10^6 either way).
+/// geometrically outward from χ_I (up to a factor 10^12 either way: χ_II/χ_I grows like μ at
+/// large μ).
 pub fn chi_case_ii(m: &Mechanics) -> Result<f64, TheoryError> {
     const EQ: &str = "the Case II Grad moment equations (FORMULAS.md 2.3)";
+    const SPAN: f64 = 1e12;
     let gas = GasShear::new(m);
-    let start = chi_case_i(m)?;
+    // From χ_I, or where ζ0* = 0 if even Case I has no root there (extreme μ or ω).
+    let start = chi_case_i(m).unwrap_or_else(|_| chi_of_zero_zeta0(m));
     let residual = |chi: f64| chi_ii_residual(m, &gas, chi);
-    let (low, high) = bracket_geometric(start, 1.25, 1e6, residual)
-        .ok_or_else(|| failure(EQ, m, start * 1e-6, start * 1e6, RootFailure::NoBracket))?;
+    let (low, high) = bracket_geometric(start, 1.25, SPAN, residual)
+        .ok_or_else(|| failure(EQ, m, start / SPAN, start * SPAN, RootFailure::NoBracket))?;
     if low == high {
         return Ok(low);
     }
