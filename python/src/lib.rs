@@ -24,11 +24,13 @@ fn value_error(e: impl std::fmt::Display) -> PyErr {
 }
 
 /// A run that failed: ValueError when the settings are to blame (a system that cannot be
-/// built, samples that cannot be analysed), RuntimeError otherwise.
+/// built, samples that cannot be analysed), MemoryError for one too large for the free
+/// memory, RuntimeError otherwise.
 fn run_error(e: RunError) -> PyErr {
     match e {
         RunError::Setup(_) | RunError::Analysis { .. } | RunError::Checkpoint(_) => value_error(e),
         RunError::Cancelled { .. } => PyRuntimeError::new_err(e.to_string()),
+        RunError::TooLarge { .. } => pyo3::exceptions::PyMemoryError::new_err(e.to_string()),
     }
 }
 

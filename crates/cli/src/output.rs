@@ -25,11 +25,21 @@ pub fn write_atomically(path: &Path, fill: impl FnOnce(&mut dyn Write) -> std::i
     std::fs::rename(&tmp, path).with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
 }
 
-/// Create the `--out` folder (and its parents) before any work, so that a path that cannot be
-/// a folder is bad input, named, with exit code 2. Returns whether the folder is new.
+/// Create the `--out` folder (and its parents) and check that files can be written in it,
+/// before any work: a path that cannot be a folder, or a folder that cannot be written, is bad
+/// input, named, with exit code 2 (not found when a long run ends). Returns whether the folder
+/// is new.
 pub fn create_out(dir: &Path) -> Result<bool> {
     let fresh = !dir.exists();
-    std::fs::create_dir_all(dir)
-        .map_err(|e| crate::UsageError(format!("--out = {}: cannot create this folder: {e}", dir.display())))?;
+    let bad = |what: &str, e: std::io::Error| crate::UsageError(format!("--out = {}: {what}: {e}", dir.display()));
+    std::fs::create_dir_all(dir).map_err(|e| bad("cannot create this folder", e))?;
+    let probe = dir.join(".granseg-write-check");
+    if let Err(e) = File::create(&probe) {
+        if fresh {
+            let _ = std::fs::remove_dir(dir);
+        }
+        return Err(bad("cannot write in this folder", e).into());
+    }
+    let _ = std::fs::remove_file(&probe);
     Ok(fresh)
 }

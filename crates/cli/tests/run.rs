@@ -566,8 +566,8 @@ fn bench_md_reports_throughput() {
     assert_eq!(v["cost_growth"].as_f64(), Some(1.0), "{v}");
 }
 
-/// An --out that cannot be a folder (a file, or under one) is bad input for every command
-/// that writes one: exit code 2 and one line naming the path, before any work.
+/// An --out that cannot be a folder (a file, or under one) or be written is bad input for every
+/// command that writes one: exit code 2 and one line naming the path, before any work.
 #[test]
 fn an_out_path_that_cannot_be_a_folder_is_bad_input() {
     let dir = scratch("out");
@@ -593,6 +593,51 @@ fn an_out_path_that_cannot_be_a_folder_is_bad_input() {
             assert_eq!(stderr.trim_end().lines().count(), 1, "{args:?}: {stderr}");
         }
     }
+    // A folder that exists but takes no files (even for root: /proc) is refused before the
+    // run, not when its results are written.
+    if cfg!(target_os = "linux") {
+        for args in [
+            vec!["run", input.to_str().unwrap(), "--out", "/proc"],
+            vec!["sweep", sweep.to_str().unwrap(), "--out", "/proc"],
+        ] {
+            let o = granseg(&args);
+            let stderr = String::from_utf8_lossy(&o.stderr);
+            assert_eq!(o.status.code(), Some(2), "{args:?}: {stderr}");
+            assert!(
+                stderr.starts_with("error: --out = /proc: cannot write in this folder"),
+                "{stderr}"
+            );
+            assert_eq!(stderr.trim_end().lines().count(), 1, "{args:?}: {stderr}");
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A run too large for the machine's free memory is refused before anything is allocated or
+/// written (it aborted in the allocator, or took the memory from everyone): 10^8 particles in
+/// each of 1024 replicas need about 19 TB.
+#[test]
+fn a_run_beyond_the_free_memory_is_bad_input() {
+    if granseg_core::memory::available().is_none() {
+        return; // No /proc/meminfo: granseg cannot tell, and does not check.
+    }
+    let dir = scratch("huge");
+    let input = dir.join("in.toml");
+    let huge = TINY
+        .replace("particles = 2000", "particles = 100000000")
+        .replace("replicas = 2", "replicas = 1024");
+    std::fs::write(&input, huge).unwrap();
+    let out = dir.join("out");
+    let o = granseg(&["run", input.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("run.particles = 100000000 with run.replicas = 1024 needs about 19.2 TB of memory")
+            && stderr.contains("lower run.particles or run.replicas"),
+        "{stderr}"
+    );
+    assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+    assert!(!out.exists(), "nothing written");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -108,6 +108,15 @@ unsafe impl GlobalAlloc for HugePages {
     }
 }
 
+/// The memory the system can give a new run without swapping, in bytes: `MemAvailable` of
+/// /proc/meminfo (Linux; `None` elsewhere or if it cannot be read).
+pub fn available() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

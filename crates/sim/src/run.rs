@@ -45,6 +45,83 @@ pub enum RunError {
     /// during the Case II calibration, which is not saved).
     #[error("the run was cancelled{}", not_kept.as_ref().map_or(String::new(), |why| format!(" ({why})")))]
     Cancelled { not_kept: Option<String> },
+    /// The replicas would not fit in the memory the machine has free (see `memory_needed`).
+    #[error(
+        "run.particles = {particles} with run.replicas = {replicas} needs about {} of memory ({per_particle} \
+         bytes per simulated particle, impurities included, and replica for {engine}), more than the {} \
+         available: lower run.particles or run.replicas",
+        bytes_text(*needed), bytes_text(*available)
+    )]
+    TooLarge {
+        particles: usize,
+        replicas: usize,
+        engine: &'static str,
+        per_particle: u64,
+        needed: f64,
+        available: f64,
+    },
+}
+
+/// Peak memory per simulated particle (gas and impurities) and replica, in bytes: the peak
+/// resident size of one-replica runs of 5·10^5 and 10^6 gas particles (d = 3, Case I, the
+/// default impurities), 183 and 590 bytes per gas particle for DSMC and MD, per particle
+/// rounded up.
+fn bytes_per_particle(engine: Engine) -> u64 {
+    match engine {
+        Engine::Dsmc => 125,
+        Engine::Md => 600,
+    }
+}
+
+/// About how much memory the run's replicas hold at once.
+fn memory_needed(params: &Parameters) -> f64 {
+    let impurities = match params.engine {
+        Engine::Dsmc => params.dsmc.impurities,
+        Engine::Md => params.md.impurities,
+    };
+    (bytes_per_particle(params.engine) * (params.particles + impurities) as u64) as f64 * params.replicas as f64
+}
+
+/// Refuse, before allocating, a run that would not fit in the free memory (instead of an abort
+/// in the allocator, or the machine swapping for everyone).
+fn check_memory(params: &Parameters) -> Result<(), RunError> {
+    let Some(available) = granseg_core::memory::available() else {
+        return Ok(());
+    };
+    let needed = memory_needed(params);
+    if needed <= available as f64 {
+        return Ok(());
+    }
+    Err(RunError::TooLarge {
+        particles: params.particles,
+        replicas: params.replicas,
+        engine: match params.engine {
+            Engine::Dsmc => "DSMC",
+            Engine::Md => "MD",
+        },
+        per_particle: bytes_per_particle(params.engine),
+        needed,
+        available: available as f64,
+    })
+}
+
+/// Bytes in decimal units, three digits: "590 MB", "19.5 TB".
+fn bytes_text(bytes: f64) -> String {
+    let units = ["B", "kB", "MB", "GB", "TB", "PB", "EB"];
+    let mut value = bytes;
+    let mut unit = 0;
+    while value >= 999.5 && unit + 1 < units.len() {
+        value /= 1000.0;
+        unit += 1;
+    }
+    let digits = if value >= 99.95 || unit == 0 {
+        0
+    } else if value >= 9.995 {
+        1
+    } else {
+        2
+    };
+    format!("{value:.digits$} {}", units[unit])
 }
 
 /// Why a run stopped during its Case II calibration keeps nothing of it.
@@ -207,6 +284,7 @@ impl<'a> Run<'a> {
     /// Build every replica (replica r uses random stream r of the seed). Fails only for an MD
     /// system that cannot be set up (φ too high to place the particles, box too small).
     pub fn new(params: &'a Parameters) -> Result<Self, RunError> {
+        check_memory(params)?;
         let engines = (0..params.replicas)
             .into_par_iter()
             .map(|r| -> Result<Box<dyn Replica>, RunError> {
@@ -228,6 +306,7 @@ impl<'a> Run<'a> {
     /// (and is of this input), else it starts afresh; either way it saves its state there as
     /// it goes (see [`crate::checkpoint`]).
     pub fn with_checkpoint(params: &'a Parameters, checkpoint: Checkpoint) -> Result<Self, RunError> {
+        check_memory(params)?;
         let mut run = match checkpoint.load(params)? {
             Some((progress, engines)) => Run {
                 params,
@@ -562,6 +641,19 @@ fn summary(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn bytes_read_in_decimal_units() {
+        for (b, text) in [
+            (512.0, "512 B"),
+            (590e6, "590 MB"),
+            (19.46e12, "19.5 TB"),
+            (2.345e9, "2.35 GB"),
+            (999.7e3, "1.00 MB"),
+        ] {
+            assert_eq!(bytes_text(b), text);
+        }
+    }
 
     /// The wall-speed factor follows (C/H)^{3/4} within a round's limits, and a bulk heating
     /// measured at or below zero (it was −6.6e-2 in a 1000-particle MD run, whose NaN speed then
