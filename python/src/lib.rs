@@ -300,13 +300,13 @@ fn drop_nulls(value: &mut serde_json::Value) {
     }
 }
 
-/// Check settings without running them; returns the TOML text of the input. A table of the
-/// engine not chosen (`md` for DSMC, `dsmc` for MD) is a UserWarning, as `granseg run` warns:
-/// its values are checked, and ignored.
+/// Check settings without running them; returns the TOML text of the input. What the run
+/// ignores (the table of the engine not chosen, the Case I forcing's keys in another case) is a
+/// UserWarning, as `granseg run` warns: its values are checked, and ignored.
 #[pyfunction]
 fn validate(py: Python<'_>, settings: &str) -> PyResult<String> {
     let params = parameters(settings)?;
-    if let Some(warning) = params.unused_table_warning() {
+    for warning in params.warnings() {
         let text = warning.strip_prefix("warning: ").unwrap_or(&warning);
         let text = std::ffi::CString::new(text).expect("no NUL in the warning");
         // Stack level 2: the line that made the Simulation, not granseg's own.

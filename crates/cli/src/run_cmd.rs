@@ -207,7 +207,8 @@ pub fn run(args: &RunArgs) -> Result<()> {
             stage.describe(&params)
         ));
     }
-    if let Some(warning) = params.unused_table_warning() {
+    let warnings = params.warnings().into_iter().chain(other_results(&args.out, &params));
+    for warning in warnings {
         // Shown also with --quiet: not a log line.
         match &reporter.bar {
             Some(bar) => bar.println(&warning),
@@ -266,12 +267,30 @@ pub fn run(args: &RunArgs) -> Result<()> {
     };
     output::write_profiles(&args.out.join("profiles.csv"), &params, &outcome.analysis)?;
     output::write_summary(&args.out.join("summary.json"), &outcome.summary)?;
-    if !outcome.snapshots.is_empty() {
-        output::write_snapshots(&args.out.join("snapshots.xyz"), &params, &outcome.snapshots)?;
+    let snapshots = args.out.join("snapshots.xyz");
+    if outcome.snapshots.is_empty() {
+        // An earlier run's frames would not belong to these results.
+        let _ = std::fs::remove_file(&snapshots);
+    } else {
+        output::write_snapshots(&snapshots, &params, &outcome.snapshots)?;
     }
     checkpoint.remove()?;
     print_summary(&outcome.summary, &args.out);
     Ok(())
+}
+
+/// A warning if `out` holds the results of another input (its summary.json's resolved input
+/// differs): they are replaced when this run ends.
+fn other_results(out: &Path, params: &granseg_core::Parameters) -> Option<String> {
+    let path = out.join("summary.json");
+    let earlier: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).ok()?).ok()?;
+    let ours = serde_json::to_value(params.resolved()).ok()?;
+    (earlier.get("resolved") != Some(&ours)).then(|| {
+        format!(
+            "warning: {} holds the results of another input; this run replaces them when it ends",
+            out.display()
+        )
+    })
 }
 
 fn print_summary(s: &serde_json::Value, out: &Path) {

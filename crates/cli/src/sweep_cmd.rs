@@ -112,7 +112,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     if ranks.size > 1 && shard.is_some() {
         return Err(UsageError("--shard cannot be combined with mpirun: the ranks are the shards".into()).into());
     }
-    let mut warnings: Vec<String> = points.iter().filter_map(|p| p.params.unused_table_warning()).collect();
+    let mut warnings: Vec<String> = points.iter().flat_map(|p| p.params.warnings()).collect();
     warnings.sort();
     warnings.dedup();
     if ranks.rank == 0 {

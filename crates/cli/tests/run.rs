@@ -276,7 +276,7 @@ fn outputs_md_documents_every_key_and_column() {
 /// The table of the engine a run does not use gets a warning, also with --quiet (its values
 /// are checked, and ignored); in a sweep, once for all its points.
 #[test]
-fn an_unused_engine_table_is_a_warning() {
+fn an_unused_engine_table_or_forcing_key_is_a_warning() {
     let dir = scratch("unused");
     let input = dir.join("in.toml");
     std::fs::write(
@@ -312,6 +312,21 @@ fn an_unused_engine_table_is_a_warning() {
         1,
         "{stderr}"
     );
+    // The Case I forcing's keys in Case II are ignored, and said so (not in Case I).
+    let case_ii = |text: String| text.replace("case = \"I\"", "case = \"II\"");
+    std::fs::write(
+        &input,
+        case_ii(tiny_md()) + "[md]\nimpurities = 250\nkick_interval = 0.5\n",
+    )
+    .unwrap();
+    let stderr = run_quiet(&input, &out);
+    assert!(
+        stderr.contains("warning: md.kick_interval is the Case I white-noise forcing's, not used with case = \"II\""),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("md.forcing_memory"), "{stderr}");
+    std::fs::write(&input, TINY.to_string() + "[dsmc]\nforcing_memory = 50\n").unwrap();
+    assert!(!run_quiet(&input, &out).contains("forcing_memory"), "used in Case I");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -345,7 +360,12 @@ fn unanalysable_samples_keep_their_profiles() {
     assert_eq!(o.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("saw no gas or impurity particle"), "{stderr}");
     assert!(stderr.contains("the unanalysed profiles are in"), "{stderr}");
-    assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+    // One line of error, after the warning that the folder held another input's summary.
+    assert!(stderr.starts_with(&format!(
+        "warning: {} holds the results of another input",
+        out.display()
+    )));
+    assert_eq!(stderr.trim_end().lines().count(), 2, "{stderr}");
     let csv = std::fs::read_to_string(out.join("profiles.csv")).unwrap();
     assert!(
         csv.lines().any(|l| l.starts_with("# not analysed: the bin at y =")),
@@ -527,7 +547,26 @@ fn md_inputs_that_cannot_be_built_are_bad_input() {
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{stderr}");
     assert!(
-        stderr.contains("below the") && stderr.contains("three cells"),
+        stderr.contains("below the") && stderr.contains("three cells") && !stderr.contains("impurity.omega"),
+        "{stderr}"
+    );
+    // An impurity a hundred times the gas's diameter sets the cells' width, and the message
+    // says so.
+    let text = TINY
+        .replace("engine = \"dsmc\"", "engine = \"md\"")
+        .replace("omega = 1.0", "omega = 100.0")
+        .replace("particles = 2000", "particles = 200");
+    std::fs::write(&input, text).unwrap();
+    let o = granseg(&[
+        "run",
+        input.to_str().unwrap(),
+        "--out",
+        dir.join("out").to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("below the 151.500 sigma of three cells") && stderr.contains("set by impurity.omega"),
         "{stderr}"
     );
     std::fs::remove_dir_all(&dir).unwrap();
@@ -610,6 +649,48 @@ fn an_out_path_that_cannot_be_a_folder_is_bad_input() {
             assert_eq!(stderr.trim_end().lines().count(), 1, "{args:?}: {stderr}");
         }
     }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A folder that holds another input's results gets a warning before the run, and no file of
+/// the earlier run stays beside the new results (here the snapshots of an MD run).
+#[test]
+fn a_folder_with_another_inputs_results_is_a_warning_and_left_consistent() {
+    let dir = scratch("reuse");
+    let (md, dsmc) = (dir.join("md.toml"), dir.join("dsmc.toml"));
+    std::fs::write(
+        &md,
+        tiny_md() + "[md]\nimpurities = 50\n[output]\nblocks = 3\nsnapshots = true\n",
+    )
+    .unwrap();
+    std::fs::write(&dsmc, TINY).unwrap();
+    let out = dir.join("out");
+    let run = |input: &Path| {
+        let o = granseg(&[
+            "run",
+            input.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    assert!(!run(&md).contains("another input"));
+    assert!(out.join("snapshots.xyz").exists());
+    assert!(!run(&md).contains("another input"), "the same input again: no warning");
+    let stderr = run(&dsmc);
+    assert!(
+        stderr.contains(&format!(
+            "warning: {} holds the results of another input",
+            out.display()
+        )),
+        "{stderr}"
+    );
+    assert!(
+        !out.join("snapshots.xyz").exists(),
+        "the MD frames do not belong to the DSMC results"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

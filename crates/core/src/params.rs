@@ -285,18 +285,41 @@ impl Parameters {
         self.mechanics.dim
     }
 
-    /// A warning if the input gives the table of the engine it does not use (`[md]` with
-    /// engine = "dsmc", `[dsmc]` with engine = "md"): its values were checked, and are ignored.
-    pub fn unused_table_warning(&self) -> Option<String> {
+    /// What the input gives that this run ignores (its values were checked): the table of the
+    /// engine it does not use (`[md]` with engine = "dsmc", `[dsmc]` with engine = "md"), and
+    /// the Case I forcing's keys in another case. One line each, to show also with --quiet.
+    pub fn warnings(&self) -> Vec<String> {
         let c = &self.config;
         let unused = match self.engine {
             Engine::Dsmc => (c.md != MdConfig::default()).then_some("md"),
             Engine::Md => (c.dsmc != DsmcConfig::default()).then_some("dsmc"),
-        }?;
-        Some(format!(
-            "warning: [{unused}] is not used by engine = \"{}\" (its values were checked, and are ignored)",
-            self.engine.name()
-        ))
+        };
+        let mut out: Vec<String> = unused
+            .map(|table| {
+                format!(
+                    "warning: [{table}] is not used by engine = \"{}\" (its values were checked, and are ignored)",
+                    self.engine.name()
+                )
+            })
+            .into_iter()
+            .collect();
+        if self.case != FlowCase::I {
+            let forcing = match self.engine {
+                Engine::Dsmc => [("dsmc.forcing_memory", c.dsmc.forcing_memory.is_some())].to_vec(),
+                Engine::Md => [
+                    ("md.kick_interval", c.md.kick_interval.is_some()),
+                    ("md.forcing_memory", c.md.forcing_memory.is_some()),
+                ]
+                .to_vec(),
+            };
+            out.extend(forcing.into_iter().filter(|&(_, given)| given).map(|(key, _)| {
+                format!(
+                    "warning: {key} is the Case I white-noise forcing's, not used with case = \"{}\" (checked, and ignored)",
+                    self.case.name()
+                )
+            }));
+        }
+        out
     }
 
     /// The input with every default filled in: a complete, valid input that runs the same

@@ -105,6 +105,8 @@ pub enum MdError {
         axis: &'static str,
         length: f64,
         needed: f64,
+        /// Whether the impurity's diameter (ω > 1) sets the cells' width, not the gas's.
+        by_impurity: bool,
     },
 }
 
@@ -116,10 +118,20 @@ impl fmt::Display for MdError {
                 "md.phi = {phi} is outside the allowed range: could place only {placed} of {wanted} \
                  non-overlapping particles at random (lower md.phi)"
             ),
-            MdError::BoxTooSmall { axis, length, needed } => write!(
+            MdError::BoxTooSmall {
+                axis,
+                length,
+                needed,
+                by_impurity,
+            } => write!(
                 f,
                 "the box is {length:.3} sigma along {axis}, below the {needed:.3} sigma of three cells: \
-                 raise run.particles or lower geometry.h"
+                 raise run.particles or lower geometry.h{}",
+                if *by_impurity {
+                    " (the cells are as wide as the impurity-gas contact distance, set by impurity.omega)"
+                } else {
+                    ""
+                }
             ),
         }
     }
@@ -411,6 +423,7 @@ impl Md {
                     axis: ["x", "y", "z"][k],
                     length: length[k],
                     needed: 3.0 * contact,
+                    by_impurity: contact > 1.0,
                 });
             }
             width[k] = length[k] / cells[k] as f64;
