@@ -143,8 +143,11 @@ def test_an_unused_engine_table_is_a_warning():
 
 
 def test_settings_errors_name_the_key():
-    with pytest.raises(ValueError, match=r"settings: `particles = 1.5`: invalid type"):
+    with pytest.raises(ValueError, match=r"settings: `particles = 1.5`: invalid value: floating point `1.5`, expected a whole number"):
         granseg.Simulation(TINY, **{"run.particles": 1.5})
+    # Whole numbers in floating-point form are counts, as a physicist writes them.
+    whole = granseg.Simulation(TINY, **{"run.particles": 3e3})
+    assert "particles = 3000\n" in granseg._granseg.validate(json.dumps(whole.settings))
     with pytest.raises(ValueError, match="gas.alpha = nan is not a finite number"):
         granseg.Simulation(TINY, **{"gas.alpha": float("nan")})
     # NumPy scalars are numbers, and dotted keys work inside a dict too.
@@ -189,7 +192,7 @@ def test_short_md_run_without_error_bars_prints():
 def test_profiles_take_the_shape_of_y():
     assert granseg.profiles(0.9, 0.9, 2.0, 1.0, y=[[0.0, 1.0], [2.0, 3.0]])["temperature"].shape == (2, 2)
     assert granseg.profiles(0.9, 0.9, 2.0, 1.0, y=0.0)["temperature"].shape == ()
-    with pytest.raises(ValueError, match=r"points = 1000000000000 is outside the allowed range \[2, 1000000\]"):
+    with pytest.raises(ValueError, match=r"points = 1e12 is outside the allowed range \[2, 1000000\]"):
         granseg.marginal_mu(1.0, 0.9, 0.7, points=10**12)
 
 

@@ -10,12 +10,12 @@ pub struct Config {
     /// "dsmc" (later also "md").
     pub engine: String,
     /// 2 (disks) or 3 (spheres); default 3.
-    #[serde(default = "default_dim")]
+    #[serde(default = "default_dim", deserialize_with = "whole::required")]
     pub dim: u32,
     /// "I" (white noise), "II" (shear) or "none" (walls only).
     pub case: String,
     /// Seed of the random number streams; default 1.
-    #[serde(default = "default_seed")]
+    #[serde(default = "default_seed", deserialize_with = "whole::required")]
     pub seed: u64,
     pub gas: GasConfig,
     pub impurity: ImpurityConfig,
@@ -77,6 +77,7 @@ pub struct GeometryConfig {
 #[serde(deny_unknown_fields)]
 pub struct RunConfig {
     /// Simulated gas particles per replica.
+    #[serde(deserialize_with = "whole::required")]
     pub particles: u64,
     /// Collisions per gas particle before sampling starts.
     pub warmup: f64,
@@ -84,6 +85,7 @@ pub struct RunConfig {
     pub sample: f64,
     /// Independent replicas (different random streams of the same seed), run in parallel and
     /// merged; default 2.
+    #[serde(default, deserialize_with = "whole::optional")]
     pub replicas: Option<u32>,
 }
 
@@ -91,14 +93,17 @@ pub struct RunConfig {
 #[serde(deny_unknown_fields)]
 pub struct DsmcConfig {
     /// Simulated impurity (tracer) particles per replica; default particles/2.
+    #[serde(default, deserialize_with = "whole::optional")]
     pub impurities: Option<u64>,
     /// Collision cells across the slab; default 10 per mean free path (150 for h = 15).
+    #[serde(default, deserialize_with = "whole::optional")]
     pub cells: Option<u32>,
     /// Time step in units of the mean free time at the mean density and T−,
     /// λ̄/√(8T−/(πm)); default 0.05.
     pub time_step: Option<f64>,
     /// Memory of the Case I forcing's running average of the local collisional loss, in
     /// time steps; default 100.
+    #[serde(default, deserialize_with = "whole::optional")]
     pub forcing_memory: Option<u32>,
 }
 
@@ -108,6 +113,7 @@ pub struct MdConfig {
     /// Packing fraction of the gas; default 0.0071 (VGK14 sec. IV).
     pub phi: Option<f64>,
     /// Impurities per replica; default 2% of the gas particles (at least 1).
+    #[serde(default, deserialize_with = "whole::optional")]
     pub impurities: Option<u64>,
     /// Restitution of impurity–impurity collisions; default: they pass through each other.
     pub impurity_alpha: Option<f64>,
@@ -128,17 +134,73 @@ pub struct MdConfig {
 #[serde(deny_unknown_fields)]
 pub struct OutputConfig {
     /// Sampling bins across the slab; default 4 per mean free path (60 for h = 15).
+    #[serde(default, deserialize_with = "whole::optional")]
     pub bins: Option<u32>,
     /// Bulk region: this many *local* mean free paths are excluded at each wall; default 2.
     pub bulk_exclusion: Option<f64>,
     /// Sampling blocks for the statistical errors; default 10.
+    #[serde(default, deserialize_with = "whole::optional")]
     pub blocks: Option<u32>,
     /// Moments are sampled every this many time steps (fluxes through the planes and the
     /// collisional and forcing energies are counted at every step); default 4.
+    #[serde(default, deserialize_with = "whole::optional")]
     pub sample_every: Option<u32>,
     /// MD only: write `snapshots.xyz` (extended XYZ, for OVITO) with a frame of replica 0 at
     /// the start of sampling and after each sampling block; default false.
     pub snapshots: Option<bool>,
+}
+
+/// Counts (particles, replicas, cells, bins, seed, ...) written as integers or as whole
+/// numbers in floating-point form: `particles = 2e4` reads as 20000, as a physicist writes
+/// it; `2.5e3` or `"2000"` is an error that says what is expected.
+mod whole {
+    use serde::de::{self, Deserializer, Visitor};
+    use std::marker::PhantomData;
+
+    struct Whole<T>(PhantomData<T>);
+
+    impl<T: TryFrom<u64>> Whole<T> {
+        fn fit<E: de::Error>(self, v: u64, shown: &dyn std::fmt::Display) -> Result<T, E> {
+            T::try_from(v).map_err(|_| E::custom(format!("{shown} is too large: expected {}", Self::EXPECTED)))
+        }
+        const EXPECTED: &'static str = "a whole number (such as 20000 or 2e4)";
+    }
+
+    impl<T: TryFrom<u64>> Visitor<'_> for Whole<T> {
+        type Value = T;
+
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str(Self::EXPECTED)
+        }
+
+        fn visit_u64<E: de::Error>(self, v: u64) -> Result<T, E> {
+            self.fit(v, &v)
+        }
+
+        fn visit_i64<E: de::Error>(self, v: i64) -> Result<T, E> {
+            match u64::try_from(v) {
+                Ok(u) => self.fit(u, &v),
+                Err(_) => Err(E::invalid_value(de::Unexpected::Signed(v), &self)),
+            }
+        }
+
+        fn visit_f64<E: de::Error>(self, v: f64) -> Result<T, E> {
+            // Below 2^64 and whole: exactly one integer (every such f64 converts exactly).
+            if (0.0..18_446_744_073_709_551_616.0).contains(&v) && v.fract() == 0.0 {
+                self.fit(v as u64, &v)
+            } else {
+                Err(E::invalid_value(de::Unexpected::Float(v), &self))
+            }
+        }
+    }
+
+    pub fn required<'de, D: Deserializer<'de>, T: TryFrom<u64>>(d: D) -> Result<T, D::Error> {
+        d.deserialize_any(Whole(PhantomData))
+    }
+
+    pub fn optional<'de, D: Deserializer<'de>, T: TryFrom<u64>>(d: D) -> Result<Option<T>, D::Error> {
+        required(d).map(Some)
+    }
 }
 
 /// A TOML input that could not be read, with its position and the text of that line (empty
@@ -165,28 +227,33 @@ impl std::fmt::Display for SyntaxError {
     }
 }
 
+impl SyntaxError {
+    /// The error of reading `text` as TOML, at its line and column.
+    pub fn of(text: &str, e: &toml::de::Error) -> Self {
+        let span = e.span().unwrap_or(0..text.len());
+        let before = &text[..span.start.min(text.len())];
+        let line = before.matches('\n').count() + 1;
+        let column = before.len() - before.rfind('\n').map_or(0, |p| p + 1) + 1;
+        let message = e.message().replace('\n', " ").trim().to_string();
+        // A field missing at the top level is reported at the start of the input.
+        let whole = span.start == 0 && (span.end >= text.trim_end().len() || message.starts_with("missing field"));
+        SyntaxError {
+            line,
+            column,
+            text: if whole {
+                String::new()
+            } else {
+                text.lines().nth(line - 1).unwrap_or("").trim().to_string()
+            },
+            message,
+        }
+    }
+}
+
 impl Config {
     /// Parse a TOML text; the error is one line with its position.
     pub fn from_toml(text: &str) -> Result<Self, SyntaxError> {
-        toml::from_str(text).map_err(|e| {
-            let span = e.span().unwrap_or(0..text.len());
-            let before = &text[..span.start.min(text.len())];
-            let line = before.matches('\n').count() + 1;
-            let column = before.len() - before.rfind('\n').map_or(0, |p| p + 1) + 1;
-            let message = e.message().replace('\n', " ").trim().to_string();
-            // A field missing at the top level is reported at the start of the input.
-            let whole = span.start == 0 && (span.end >= text.trim_end().len() || message.starts_with("missing field"));
-            SyntaxError {
-                line,
-                column,
-                text: if whole {
-                    String::new()
-                } else {
-                    text.lines().nth(line - 1).unwrap_or("").trim().to_string()
-                },
-                message,
-            }
-        })
+        toml::from_str(text).map_err(|e| SyntaxError::of(text, &e))
     }
 
     /// The input as TOML, for the headers of output files.
@@ -226,6 +293,34 @@ sample = 1000
         assert_eq!(c.md, MdConfig::default());
         let again = Config::from_toml(&c.to_toml()).unwrap();
         assert_eq!(again, c);
+    }
+
+    #[test]
+    fn counts_may_be_written_as_whole_floats() {
+        let text = MINIMAL.replace("particles = 20000", "particles = 2e4\nreplicas = 4.0") + "[output]\nbins = 6e1\n";
+        let c = Config::from_toml(&text).unwrap();
+        assert_eq!(
+            (c.run.particles, c.run.replicas, c.output.bins),
+            (20000, Some(4), Some(60))
+        );
+        assert!(
+            c.to_toml().contains("particles = 20000\n"),
+            "written back as an integer"
+        );
+        for (value, what) in [
+            ("2000.5", "invalid value: floating point `2000.5`"),
+            ("\"2000\"", "invalid type: string \"2000\""),
+            ("-5", "invalid value: integer `-5`"),
+        ] {
+            let e =
+                Config::from_toml(&MINIMAL.replace("particles = 20000", &format!("particles = {value}"))).unwrap_err();
+            assert_eq!(
+                e.message,
+                format!("{what}, expected a whole number (such as 20000 or 2e4)")
+            );
+        }
+        let e = Config::from_toml(&(MINIMAL.to_string() + "[output]\nbins = 5e9\n")).unwrap_err();
+        assert!(e.message.starts_with("5000000000 is too large"), "{e}");
     }
 
     #[test]

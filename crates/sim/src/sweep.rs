@@ -191,7 +191,7 @@ fn show(v: &toml::Value) -> String {
 impl SweepFile {
     /// Parse a sweep file (unknown keys are errors).
     pub fn from_toml(text: &str) -> Result<Self, SweepError> {
-        toml::from_str(text).map_err(|e| SweepError(e.message().replace('\n', " ").trim().to_string()))
+        toml::from_str(text).map_err(|e| SweepError(granseg_core::config::SyntaxError::of(text, &e).to_string()))
     }
 
     /// Every point, validated: an unknown key or a value out of range is an error naming the
