@@ -7,6 +7,9 @@ module only broadcasts NumPy arrays and wraps results.
 Reduced units: sigma = m = 1 for the gas; temperatures in units of the gas temperature T
 (theory) or of the bottom wall T- (profiles, simulations); lengths in mean free paths;
 rates in units of nu = n sigma^(d-1) sqrt(2T/m).
+
+A point of a theory array that has no solution (no root of chi's equation, at extreme mu or
+omega) is NaN, and a RuntimeWarning says how many and why; the other points are kept.
 """
 
 from __future__ import annotations
@@ -134,7 +137,7 @@ def _plain(settings: Mapping[str, Any], prefix: str = "") -> Dict[str, Any]:
         key = f"{prefix}{k}"
         if isinstance(v, Mapping):
             v = _plain(v, key + ".")
-        elif isinstance(v, np.generic):
+        elif isinstance(v, np.generic) or (isinstance(v, np.ndarray) and v.ndim == 0):
             v = v.item()
         if isinstance(v, float) and not np.isfinite(v):
             raise ValueError(f"{key} = {v} is not a finite number")
@@ -205,11 +208,16 @@ class Simulation:
 
     def __init__(self, settings: Optional[Mapping[str, Any]] = None, **kwargs: Any):
         """`settings` as the TOML input's tables (dotted keys allowed), updated by `kwargs`."""
+        if settings is not None and not isinstance(settings, Mapping):
+            raise TypeError(
+                f"settings must be a dict of the TOML input's tables, not {type(settings).__name__}"
+                " (a TOML file: Simulation.from_toml(path))"
+            )
         self.settings = _plain(_merge(_merge({}, settings or {}), kwargs))
         _granseg.validate(json.dumps(self.settings))
 
     @classmethod
-    def from_toml(cls, path: str) -> "Simulation":
+    def from_toml(cls, path: "os.PathLike[str] | str") -> "Simulation":
         """The settings of a `granseg run` input file."""
         if sys.version_info >= (3, 11):
             import tomllib
@@ -222,7 +230,7 @@ class Simulation:
         self,
         callback: Optional[Callable[[int, int], Optional[bool]]] = None,
         progress: bool = False,
-        checkpoint: Optional[str] = None,
+        checkpoint: "Optional[os.PathLike[str] | str]" = None,
     ) -> Result:
         """Run to the end. `callback(done, total)` is called a few times a second with the
         gas collisions done and planned; returning False stops the run (RuntimeError "the
@@ -241,6 +249,10 @@ class Simulation:
                 return callback(done, total) if callback else None
         try:
             path = None if checkpoint is None else os.fspath(checkpoint)
+            if path is not None and os.path.isdir(path):
+                raise ValueError(
+                    f"checkpoint = {path} is a folder: give a file path, such as {os.path.join(path, 'checkpoint.bin')}"
+                )
             summary, prof, snapshots = _granseg.run(json.dumps(self.settings), cb, path)
         finally:
             if progress:
@@ -264,8 +276,8 @@ class SweepError(ValueError):
         return (SweepError, (self.results, self.errors))
 
 
-def sweep(settings: List[Mapping[str, Any]]) -> List[Result]:
-    """Run many simulations (a list of settings dicts as for `Simulation`) on all cores; the
+def sweep(settings: "List[Mapping[str, Any] | Simulation]") -> List[Result]:
+    """Run many simulations (a list of settings dicts as for `Simulation`, or Simulations) on all cores; the
     Results in the same order. Every entry is validated first (a ValueError names the entry,
     ``settings[k]``); if runs fail, `SweepError` (a ValueError naming the first failed entry)
     is raised once all have ended, with the Results of the others in its `results`; Ctrl-C
@@ -275,7 +287,7 @@ def sweep(settings: List[Mapping[str, Any]]) -> List[Result]:
     texts = []
     for k, s in enumerate(settings):
         try:
-            texts.append(json.dumps(Simulation(s).settings))
+            texts.append(json.dumps((s if isinstance(s, Simulation) else Simulation(s)).settings))
         except ValueError as e:
             raise ValueError(f"settings[{k}]: {e}") from None
     results: List[Optional[Result]] = []

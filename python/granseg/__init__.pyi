@@ -1,4 +1,5 @@
-from typing import Any, Callable, Dict, List, Mapping, Optional
+import os
+from typing import Any, Callable, Dict, List, Mapping, Optional, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -37,12 +38,12 @@ class Simulation:
     settings: Dict[str, Any]
     def __init__(self, settings: Optional[Mapping[str, Any]] = ..., **kwargs: Any) -> None: ...
     @classmethod
-    def from_toml(cls, path: str) -> "Simulation": ...
+    def from_toml(cls, path: Union[str, os.PathLike[str]]) -> "Simulation": ...
     def run(
         self,
         callback: Optional[Callable[[int, int], Optional[bool]]] = ...,
         progress: bool = ...,
-        checkpoint: Optional[str] = ...,
+        checkpoint: Optional[Union[str, os.PathLike[str]]] = ...,
     ) -> Result: ...
 
 class SweepError(ValueError):
@@ -50,4 +51,4 @@ class SweepError(ValueError):
     errors: Dict[int, str]
     def __init__(self, results: List[Optional[Result]], errors: Dict[int, str]) -> None: ...
 
-def sweep(settings: List[Mapping[str, Any]]) -> List[Result]: ...
+def sweep(settings: List[Union[Mapping[str, Any], Simulation]]) -> List[Result]: ...

@@ -63,11 +63,15 @@ fn runtime_error(e: TheoryError) -> PyErr {
     PyRuntimeError::new_err(e.to_string())
 }
 
-/// Validate the four parameter arrays, then evaluate `f` at every point without the GIL.
-fn per_point<T: Send>(
+/// Validate the four parameter arrays, then evaluate `f` at every point without the GIL. A
+/// point the theory cannot solve (no root of χ's equation at an extreme μ or ω) gives `nan`,
+/// and one RuntimeWarning says how many and why the first failed, as the CLI marks such rows
+/// "-" and warns: the other points of the array are kept.
+fn per_point<T: Send + Clone>(
     py: Python<'_>,
     arrays: [&PyReadonlyArray1<'_, f64>; 4],
     dim: u32,
+    nan: T,
     f: impl Fn(&Mechanics) -> Result<T, TheoryError> + Send + Sync,
 ) -> PyResult<Vec<T>> {
     let [alpha, alpha0, mu, omega] = arrays;
@@ -78,8 +82,18 @@ fn per_point<T: Send>(
         slice(omega, "omega")?,
     );
     let ms = mechanics(a, a0, m, o, dim_of(dim)?)?;
-    py.detach(|| ms.iter().map(f).collect::<Result<Vec<T>, TheoryError>>())
-        .map_err(runtime_error)
+    let results: Vec<Result<T, TheoryError>> = py.detach(|| ms.iter().map(f).collect());
+    if let Some(first) = results.iter().find_map(|r| r.as_ref().err()) {
+        let failed = results.iter().filter(|r| r.is_err()).count();
+        let text = format!(
+            "{failed} of {} points have no solution and are NaN: {first}",
+            results.len()
+        );
+        let text = std::ffi::CString::new(text).expect("no NUL in the message");
+        let category = py.get_type::<pyo3::exceptions::PyRuntimeWarning>();
+        PyErr::warn(py, &category, &text, 2)?;
+    }
+    Ok(results.into_iter().map(|r| r.unwrap_or_else(|_| nan.clone())).collect())
 }
 
 /// χ = T0/T for every point (VGK14 eq. 3.3 for Case I; Grad USF for Case II).
@@ -94,7 +108,7 @@ fn chi<'py>(
     dim: u32,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let case = case_of(case)?;
-    let out = per_point(py, [&alpha, &alpha0, &mu, &omega], dim, |m| {
+    let out = per_point(py, [&alpha, &alpha0, &mu, &omega], dim, f64::NAN, |m| {
         granseg_theory::chi(m, case)
     })?;
     Ok(PyArray1::from_vec(py, out))
@@ -112,7 +126,7 @@ fn thermal_diffusion_factor<'py>(
     dim: u32,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let case = case_of(case)?;
-    let out = per_point(py, [&alpha, &alpha0, &mu, &omega], dim, |m| {
+    let out = per_point(py, [&alpha, &alpha0, &mu, &omega], dim, f64::NAN, |m| {
         granseg_theory::chi(m, case).map(|c| lambda_at(m, c))
     })?;
     Ok(PyArray1::from_vec(py, out))
@@ -138,7 +152,7 @@ fn diffusion_coefficients<'py>(
         "chi", "nu1", "nu2", "nu3", "nu4", "nu5", "nu6", "nu7", "d0_first", "dt_first", "d_first", "d0", "dt", "d",
         "lambda",
     ];
-    let rows = per_point(py, [&alpha, &alpha0, &mu, &omega], dim, |m| {
+    let rows = per_point(py, [&alpha, &alpha0, &mu, &omega], dim, [f64::NAN; 15], |m| {
         let c = granseg_theory::chi(m, case)?;
         let f = CollisionFrequencies::new(m, c);
         let first = DiffusionCoefficients::first_sonine(m, c, &f);

@@ -60,6 +60,19 @@ def test_coefficients_and_marginal_equal_cli():
     np.testing.assert_allclose(mu_c, [r["mu_c"] for r in rows], rtol=1e-14)
 
 
+def test_an_unsolvable_point_is_nan_and_the_others_are_kept():
+    # No chi root is bracketed at mu = 1e300 (nor for Case II, whose search starts at Case I's);
+    # the CLI prints "-" for that row.
+    with pytest.warns(RuntimeWarning, match=r"1 of 3 points have no solution and are NaN: no root of") as caught:
+        out = granseg.thermal_diffusion_factor(0.9, 0.9, [2.0, 1e300, 0.5], 1.0, case="II")
+    assert caught[0].filename == __file__
+    assert np.isnan(out[1]) and np.isfinite(out[[0, 2]]).all()
+    assert out[0] == granseg.thermal_diffusion_factor(0.9, 0.9, 2.0, 1.0, case="II")
+    with pytest.warns(RuntimeWarning, match="1 of 2 points"):
+        d0 = granseg.diffusion_coefficients(0.9, 0.9, [2.0, 1e300], 1.0, case="II")["d0"]
+    assert np.isnan(d0[1]) and np.isfinite(d0[0])
+
+
 def test_broadcasting_shapes():
     out = granseg.chi(np.linspace(0.5, 1, 4)[:, None], 0.9, np.array([0.5, 1.0, 2.0]), 1.0)
     assert out.shape == (4, 3)
@@ -140,6 +153,18 @@ def test_an_unused_engine_table_is_a_warning():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         granseg.Simulation(TINY)
+
+
+def test_wrong_kinds_of_settings_are_named():
+    with pytest.raises(TypeError, match=r"settings must be a dict of the TOML input's tables, not str \(a TOML file: Simulation.from_toml"):
+        granseg.Simulation("case_I.toml")
+    # A 0-d array is a number, and Simulations may be swept.
+    s = granseg.Simulation(TINY, **{"gas.alpha": np.array(0.8)})
+    assert s.settings["gas"]["alpha"] == 0.8
+    with pytest.raises(ValueError, match=r"checkpoint = .* is a folder: give a file path, such as"):
+        s.run(checkpoint=ROOT)
+    [a, b] = granseg.sweep([s, dict(TINY, **{"run": dict(TINY["run"], particles=2000)})])
+    assert a.summary["resolved"]["gas"]["alpha"] == 0.8 and b.summary["resolved"]["gas"]["alpha"] == 0.9
 
 
 def test_settings_errors_name_the_key():

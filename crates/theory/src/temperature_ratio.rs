@@ -68,8 +68,21 @@ pub fn chi_case_ii(m: &Mechanics) -> Result<f64, TheoryError> {
     const EQ: &str = "the Case II Grad moment equations (FORMULAS.md 2.3)";
     const SPAN: f64 = 1e12;
     let gas = GasShear::new(m);
-    // From χ_I, or where ζ0* = 0 if even Case I has no root there (extreme μ or ω).
-    let start = chi_case_i(m).unwrap_or_else(|_| chi_of_zero_zeta0(m));
+    // The search starts at χ_I: without it (extreme μ or ω) there is no Case II root either.
+    const START: &str = "chi zeta0*(chi) = mu zeta* (eq. 3.3), where the Case II search starts,";
+    let start = chi_case_i(m).map_err(|e| match e {
+        TheoryError::NoBracket { low, high, context, .. } => TheoryError::NoBracket {
+            equation: START,
+            low,
+            high,
+            context,
+        },
+        TheoryError::NoConvergence { context, .. } => TheoryError::NoConvergence {
+            equation: START,
+            context,
+        },
+        other => other,
+    })?;
     let residual = |chi: f64| chi_ii_residual(m, &gas, chi);
     let (low, high) = bracket_geometric(start, 1.25, SPAN, residual)
         .ok_or_else(|| failure(EQ, m, start / SPAN, start * SPAN, RootFailure::NoBracket))?;
