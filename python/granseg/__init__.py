@@ -17,6 +17,7 @@ from __future__ import annotations
 import json
 import os
 import sys
+import warnings
 from typing import Any, Callable, Dict, List, Mapping, Optional
 
 import numpy as np
@@ -257,7 +258,10 @@ class Simulation:
         finally:
             if progress:
                 print(file=sys.stderr)
-        return Result(json.loads(summary), dict(prof), list(snapshots))
+        summary = json.loads(summary)
+        for warning in summary.get("warnings", []):
+            warnings.warn(warning, UserWarning, stacklevel=2)
+        return Result(summary, dict(prof), list(snapshots))
 
 
 class SweepError(ValueError):
@@ -298,7 +302,10 @@ def sweep(settings: "List[Mapping[str, Any] | Simulation]") -> List[Result]:
             errors[k] = str(error)
         else:
             summary, prof, snapshots = ran
-            results.append(Result(json.loads(summary), dict(prof), list(snapshots)))
+            summary = json.loads(summary)
+            for warning in summary.get("warnings", []):
+                warnings.warn(f"settings[{k}]: {warning}", UserWarning, stacklevel=2)
+            results.append(Result(summary, dict(prof), list(snapshots)))
     if errors:
         raise SweepError(results, errors)
     return [r for r in results if r is not None]

@@ -336,6 +336,14 @@ fn print_summary(s: &serde_json::Value, out: &Path) {
         num("collisions_per_second")
     );
     println!("wrote   {}/profiles.csv, {}/summary.json", out.display(), out.display());
+    for warning in s["warnings"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .filter_map(|w| w.as_str())
+    {
+        eprintln!("warning: {warning}");
+    }
     if s["chi_err"].is_null() || (s["lambda_err"].is_null() && s["lambda_undefined"].is_null()) {
         eprintln!(
             "warning: no error bars: they need at least 4 sampling blocks in which every bulk bin saw an \

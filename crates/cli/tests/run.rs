@@ -694,6 +694,43 @@ fn a_folder_with_another_inputs_results_is_a_warning_and_left_consistent() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// Case II wall speeds given by hand that do not balance the bulk's cooling (here
+/// U+ − U− = 4 against the ~11 of the calibration, TINY's h = 10) give a warning, in the
+/// summary and on stderr; calibrated ones do not.
+#[test]
+fn unbalanced_case_ii_walls_are_a_warning() {
+    let dir = scratch("imbalance");
+    let input = dir.join("in.toml");
+    let case_ii = TINY.replace("case = \"I\"", "case = \"II\"");
+    let fixed = case_ii.replace("t_ratio = 3.0", "t_ratio = 3.0\nu_plus = 2.0\nu_minus = -2.0");
+    let out = dir.join("out");
+    for (text, warned) in [(fixed, true), (case_ii, false)] {
+        std::fs::write(&input, text).unwrap();
+        let stderr = run_quiet(&input, &out);
+        let summary: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+        let warnings = summary["warnings"].as_array().unwrap();
+        let imbalance = summary["energy_balance"]["relative_imbalance"].as_f64().unwrap();
+        assert_eq!(
+            warnings.len(),
+            usize::from(warned),
+            "imbalance {imbalance}: {warnings:?}"
+        );
+        assert_eq!(
+            stderr.contains("warning: the bulk's viscous heating and collisional cooling differ"),
+            warned,
+            "{stderr}"
+        );
+        if warned {
+            assert!(imbalance < -0.3, "the walls are too slow: {imbalance}");
+            assert!(warnings[0]
+                .as_str()
+                .unwrap()
+                .contains("leave geometry.u_plus and u_minus unset"));
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// A run too large for the machine's free memory is refused before anything is allocated or
 /// written (it aborted in the allocator, or took the memory from everyone): 10^8 particles in
 /// each of 1024 replicas need about 19 TB.

@@ -174,7 +174,7 @@ fn write_frame(w: &mut dyn Write, params: &Parameters, s: &Snapshot) -> io::Resu
         w,
         "Lattice=\"{lx} 0 0 0 {ly} 0 0 0 {lz}\" Origin=\"0 {} 0\" pbc=\"{} {} {}\" \
          Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1 Time={} seed={} \
-         units=\"sigma=m=1, velocities in sqrt(T-/m), time in mean free times\" \
+         units=\"sigma=m=1, velocities in sqrt(T-/m), time in mean free times lambda/sqrt(8T-/(pi m))\" \
          program=\"granseg {}\"",
         -0.5 * ly,
         flag(s.periodic[0]),

@@ -62,6 +62,28 @@ pub enum RunError {
     },
 }
 
+/// Case II: a warning if the bulk's viscous heating and collisional cooling differ by more
+/// than 10% (and by more than three standard errors): the bulk is then not the steady
+/// uniform-heat-flux state that the theory's χ and Λ describe (wall speeds given by hand that
+/// are too slow or too fast).
+fn imbalance_warning(summary: &Value, params: &Parameters) -> Option<String> {
+    let balance = &summary["energy_balance"];
+    let imbalance = balance["relative_imbalance"].as_f64()?;
+    let err = balance["relative_imbalance_err"].as_f64().unwrap_or(0.0);
+    if imbalance.abs() <= 0.1 || imbalance.abs() <= 3.0 * err {
+        return None;
+    }
+    let remedy = match params.walls {
+        WallSpeeds::Fixed { .. } => "leave geometry.u_plus and u_minus unset to have them calibrated",
+        _ => "the calibration did not balance them: sample longer or use more particles",
+    };
+    Some(format!(
+        "the bulk's viscous heating and collisional cooling differ by {:.0}% (energy_balance.relative_imbalance = \
+         {imbalance:.3}): it is not the uniform-heat-flux state of the Case II theory; {remedy}",
+        100.0 * imbalance.abs()
+    ))
+}
+
 /// Peak memory per simulated particle (gas and impurities) and replica, in bytes: the peak
 /// resident size of one-replica runs of 5·10^5 and 10^6 gas particles (d = 3, Case I, the
 /// default impurities), 183 and 590 bytes per gas particle for DSMC and MD, per particle
@@ -623,6 +645,7 @@ fn summary(
         }
         summary["lambda_undefined"] = json!(LAMBDA_UNDEFINED);
     }
+    summary["warnings"] = json!(imbalance_warning(&summary, params).into_iter().collect::<Vec<_>>());
     summary[work_name] = json!(work);
     summary[rate_name] = json!(work / wall_seconds);
     if params.engine == Engine::Dsmc {
