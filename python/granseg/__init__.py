@@ -202,8 +202,9 @@ class Simulation:
     """A DSMC or MD run with the settings of the TOML input (`granseg run --help` lists the
     keys), given as a dict, as keyword arguments (nested dicts or dotted keys such as
     ``**{"gas.alpha": 0.9}``), or from a TOML file with `Simulation.from_toml`. The settings are
-    validated at once (ValueError naming the key, value and allowed range; a table of the
-    engine not chosen, ``md`` for DSMC or ``dsmc`` for MD, is a UserWarning); what only building
+    validated at once (ValueError naming the key, value and allowed range; what the run
+    ignores, the table of the engine not chosen or the Case I forcing's keys in another case,
+    is a UserWarning); what only building
     the system can tell (MD: the particles fit, the box holds three cells) is checked by
     `run`."""
 

@@ -273,8 +273,9 @@ fn outputs_md_documents_every_key_and_column() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// The table of the engine a run does not use gets a warning, also with --quiet (its values
-/// are checked, and ignored); in a sweep, once for all its points.
+/// The table of the engine a run does not use, and the Case I forcing's keys in Case II, get a
+/// warning, also with --quiet (their values are checked, and ignored); in a sweep, once for
+/// all its points.
 #[test]
 fn an_unused_engine_table_or_forcing_key_is_a_warning() {
     let dir = scratch("unused");

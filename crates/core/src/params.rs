@@ -303,22 +303,20 @@ impl Parameters {
             })
             .into_iter()
             .collect();
-        if self.case != FlowCase::I {
-            let forcing = match self.engine {
-                Engine::Dsmc => [("dsmc.forcing_memory", c.dsmc.forcing_memory.is_some())].to_vec(),
-                Engine::Md => [
-                    ("md.kick_interval", c.md.kick_interval.is_some()),
-                    ("md.forcing_memory", c.md.forcing_memory.is_some()),
-                ]
-                .to_vec(),
-            };
-            out.extend(forcing.into_iter().filter(|&(_, given)| given).map(|(key, _)| {
-                format!(
-                    "warning: {key} is the Case I white-noise forcing's, not used with case = \"{}\" (checked, and ignored)",
-                    self.case.name()
-                )
-            }));
-        }
+        let forcing = [
+            (Engine::Dsmc, "dsmc.forcing_memory", c.dsmc.forcing_memory.is_some()),
+            (Engine::Md, "md.kick_interval", c.md.kick_interval.is_some()),
+            (Engine::Md, "md.forcing_memory", c.md.forcing_memory.is_some()),
+        ];
+        let ignored = forcing
+            .iter()
+            .filter(|&&(engine, _, given)| self.case != FlowCase::I && engine == self.engine && given);
+        out.extend(ignored.map(|(_, key, _)| {
+            format!(
+                "warning: {key} is the Case I white-noise forcing's, not used with case = \"{}\" (checked, and ignored)",
+                self.case.name()
+            )
+        }));
         out
     }
 

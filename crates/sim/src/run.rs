@@ -303,10 +303,16 @@ pub struct Run<'a> {
 }
 
 impl<'a> Run<'a> {
-    /// Build every replica (replica r uses random stream r of the seed). Fails only for an MD
-    /// system that cannot be set up (φ too high to place the particles, box too small).
+    /// Build every replica (replica r uses random stream r of the seed). Fails for replicas
+    /// beyond the free memory, and for an MD system that cannot be set up (φ too high to place
+    /// the particles, box too small).
     pub fn new(params: &'a Parameters) -> Result<Self, RunError> {
         check_memory(params)?;
+        Self::build(params)
+    }
+
+    /// [`Run::new`] once the memory is checked.
+    fn build(params: &'a Parameters) -> Result<Self, RunError> {
         let engines = (0..params.replicas)
             .into_par_iter()
             .map(|r| -> Result<Box<dyn Replica>, RunError> {
@@ -336,7 +342,7 @@ impl<'a> Run<'a> {
                 progress,
                 checkpoint: None,
             },
-            None => Run::new(params)?,
+            None => Run::build(params)?,
         };
         run.checkpoint = Some(checkpoint);
         Ok(run)
