@@ -82,7 +82,7 @@ fn per_point<T: Send + Clone>(
         slice(omega, "omega")?,
     );
     let ms = mechanics(a, a0, m, o, dim_of(dim)?)?;
-    let results: Vec<Result<T, TheoryError>> = py.detach(|| ms.iter().map(f).collect());
+    let results = interruptible(py, &ms, 1, f)?;
     if let Some(first) = results.iter().find_map(|r| r.as_ref().err()) {
         let failed = results.iter().filter(|r| r.is_err()).count();
         let text = format!(
@@ -205,11 +205,10 @@ fn marginal_mu_primary<'py>(
     let ms = mechanics(a, a0, &ones, o, dim_of(dim)?)?;
     let case = case_of(case)?;
     let scan = MarginalScan::new(mu_min, mu_max, points).map_err(value_error)?;
-    let out: Result<Vec<f64>, TheoryError> = py.detach(|| {
-        ms.iter()
-            .map(|m| Ok(marginal_mu(m, case, &scan)?.first().copied().unwrap_or(f64::NAN)))
-            .collect()
-    });
+    let out = interruptible(py, &ms, points, |m| {
+        Ok(marginal_mu(m, case, &scan)?.first().copied().unwrap_or(f64::NAN))
+    })?;
+    let out: Result<Vec<f64>, TheoryError> = out.into_iter().collect();
     Ok(PyArray1::from_vec(
         py,
         out.map_err(|e| PyRuntimeError::new_err(e.to_string()))?,
@@ -358,25 +357,59 @@ impl Observer for PyObserver {
 
 /// Run `work` on a thread of its own while this (Python's main) thread watches for Ctrl-C
 /// without the GIL: signals are seen only here, not on the engine's threads. On Ctrl-C,
-/// `cancel` is set (the engines stop at their next check) and KeyboardInterrupt is returned
-/// once `work` has ended.
+/// `cancel` is set (the work stops at its next check) and KeyboardInterrupt is returned once
+/// `work` has ended. The end of `work` is seen at once (a channel, not a polling sleep).
 fn watch<T: Send>(py: Python<'_>, cancel: &AtomicBool, work: impl FnOnce() -> T + Send) -> PyResult<T> {
+    use std::sync::mpsc::{channel, RecvTimeoutError};
     std::thread::scope(|scope| {
-        let handle = scope.spawn(work);
+        let (done, mut finished) = channel();
+        scope.spawn(move || {
+            // Only this thread sends, once; the receiver waits for it.
+            let _ = done.send(work());
+        });
         let mut interrupt = None;
-        while !handle.is_finished() {
-            py.detach(|| std::thread::sleep(std::time::Duration::from_millis(50)));
+        loop {
+            // The receiver goes to the GIL-free closure and comes back (it is Send, not Sync).
+            let (got, back) = py.detach(move || {
+                let got = finished.recv_timeout(std::time::Duration::from_millis(50));
+                (got, finished)
+            });
+            finished = back;
+            match got {
+                Ok(out) => return interrupt.map_or(Ok(out), Err),
+                Err(RecvTimeoutError::Timeout) => {}
+                Err(RecvTimeoutError::Disconnected) => panic!("the work's thread panicked"),
+            }
             if let Err(e) = py.check_signals() {
                 cancel.store(true, Ordering::Relaxed);
                 interrupt.get_or_insert(e);
             }
         }
-        let out = handle.join().expect("the run's thread panicked");
-        match interrupt {
-            Some(e) => Err(e),
-            None => Ok(out),
-        }
     })
+}
+
+/// Evaluate `f` on every item without the GIL. Many items (a long call) are evaluated on a
+/// thread of their own under [`watch`], so that Ctrl-C stops them at the next item with
+/// KeyboardInterrupt; a few are evaluated at once, without the cost of a thread.
+fn interruptible<M: Sync, T: Send>(
+    py: Python<'_>,
+    items: &[M],
+    cost: usize,
+    f: impl Fn(&M) -> T + Sync,
+) -> PyResult<Vec<T>> {
+    const LONG: usize = 1 << 16;
+    let cancel = AtomicBool::new(false);
+    let evaluate = || {
+        items
+            .iter()
+            .map_while(|m| (!cancel.load(Ordering::Relaxed)).then(|| f(m)))
+            .collect::<Vec<T>>()
+    };
+    if items.len().saturating_mul(cost) < LONG {
+        Ok(py.detach(evaluate))
+    } else {
+        watch(py, &cancel, evaluate)
+    }
 }
 
 /// What a run gives Python: summary JSON, profiles dict of arrays, snapshot dicts.

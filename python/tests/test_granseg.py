@@ -209,6 +209,28 @@ def test_callback_errors_and_ctrl_c_stop_the_run():
         signal.signal(signal.SIGINT, before)
 
 
+def test_ctrl_c_stops_a_long_theory_call():
+    # A marginal scan of 4000 omegas by 5000 mass ratios takes ~12 s; Ctrl-C 0.3 s into it
+    # stops it at the next omega and raises KeyboardInterrupt (small calls run without a thread).
+    omegas = np.linspace(0.2, 5.0, 4000)
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
+        start = time.monotonic()
+        timer.start()
+        with pytest.raises(KeyboardInterrupt):
+            granseg.marginal_mu(omegas, 0.9, 0.7, points=5000)
+        assert time.monotonic() - start < 3
+    finally:
+        signal.signal(signal.SIGINT, before)
+    # Not interrupted, a call long enough for its own thread (200 x 400 scan points) gives the
+    # roots of small calls, evaluated at once.
+    many = np.linspace(0.5, 2.0, 200)
+    long_call = granseg.marginal_mu(many, 0.9, 0.7)
+    assert np.isfinite(long_call).all()
+    assert np.array_equal(long_call[::50], [granseg.marginal_mu(o, 0.9, 0.7) for o in many[::50]])
+
+
 def test_short_md_run_without_error_bars_prints():
     r = granseg.Simulation(TINY, engine="md", run={"particles": 2000, "warmup": 2, "sample": 6}).run()
     assert r.chi_err is None and "± None" in repr(r)
