@@ -184,6 +184,23 @@ def test_settings_errors_name_the_key():
         granseg.sweep([TINY, dict(TINY, gas={"alpha": 1.5})])
 
 
+def ctrl_c_stops(call, after):
+    """Send SIGINT `after` seconds into `call()`, check that it raises KeyboardInterrupt, and
+    return the seconds it took. Python's own SIGINT handler is installed for it, also where the
+    test runs in the background (a shell starts background jobs with SIGINT ignored, and Python
+    then installs none)."""
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        timer = threading.Timer(after, lambda: os.kill(os.getpid(), signal.SIGINT))
+        start = time.monotonic()
+        timer.start()
+        with pytest.raises(KeyboardInterrupt):
+            call()
+        return time.monotonic() - start
+    finally:
+        signal.signal(signal.SIGINT, before)
+
+
 def test_callback_errors_and_ctrl_c_stop_the_run():
     def fail(done, total):
         raise ZeroDivisionError("from the callback")
@@ -194,35 +211,15 @@ def test_callback_errors_and_ctrl_c_stop_the_run():
         granseg.Simulation(TINY).run(callback=5)
     # Ctrl-C half a second into a run of ~30 s stops it at its next check (a tenth of the
     # warmup, ~1 s here) and raises KeyboardInterrupt.
-    # Python's own SIGINT handler, also where the test runs in the background (a shell starts
-    # background jobs with SIGINT ignored, and Python then installs none).
     long = granseg.Simulation(TINY, run={"particles": 20000, "warmup": 1000, "sample": 1000})
-    before = signal.signal(signal.SIGINT, signal.default_int_handler)
-    try:
-        timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
-        start = time.monotonic()
-        timer.start()
-        with pytest.raises(KeyboardInterrupt):
-            long.run()
-        assert time.monotonic() - start < 15
-    finally:
-        signal.signal(signal.SIGINT, before)
+    assert ctrl_c_stops(long.run, after=0.5) < 15
 
 
 def test_ctrl_c_stops_a_long_theory_call():
     # A marginal scan of 4000 omegas by 5000 mass ratios takes ~12 s; Ctrl-C 0.3 s into it
     # stops it at the next omega and raises KeyboardInterrupt (small calls run without a thread).
     omegas = np.linspace(0.2, 5.0, 4000)
-    before = signal.signal(signal.SIGINT, signal.default_int_handler)
-    try:
-        timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
-        start = time.monotonic()
-        timer.start()
-        with pytest.raises(KeyboardInterrupt):
-            granseg.marginal_mu(omegas, 0.9, 0.7, points=5000)
-        assert time.monotonic() - start < 3
-    finally:
-        signal.signal(signal.SIGINT, before)
+    assert ctrl_c_stops(lambda: granseg.marginal_mu(omegas, 0.9, 0.7, points=5000), after=0.3) < 3
     # Not interrupted, a call long enough for its own thread (200 x 400 scan points) gives the
     # roots of small calls, evaluated at once.
     many = np.linspace(0.5, 2.0, 200)
