@@ -292,9 +292,15 @@ def sweep(settings: "List[Mapping[str, Any] | Simulation]") -> List[Result]:
     texts = []
     for k, s in enumerate(settings):
         try:
-            texts.append(json.dumps((s if isinstance(s, Simulation) else Simulation(s)).settings))
+            # What a setting ignores warns at the caller's line, naming the entry.
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                simulation = s if isinstance(s, Simulation) else Simulation(s)
         except ValueError as e:
             raise ValueError(f"settings[{k}]: {e}") from None
+        for w in caught:
+            warnings.warn(f"settings[{k}]: {w.message}", w.category, stacklevel=2)
+        texts.append(json.dumps(simulation.settings))
     results: List[Optional[Result]] = []
     errors: Dict[int, str] = {}
     for k, (ran, error) in enumerate(_granseg.sweep(texts)):

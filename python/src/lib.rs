@@ -39,8 +39,23 @@ fn case_of(case: &str) -> PyResult<Case> {
         .map_err(|_| value_error(format!("case = '{case}' is not one of 'I', 'II'")))
 }
 
-fn dim_of(dim: u32) -> PyResult<Dim> {
-    Dim::new(dim).map_err(value_error)
+/// Python's integers are signed: a negative `dim` or `points` is taken as the largest unsigned
+/// value, so that it is out of range like any other wrong value (a ValueError naming it and the
+/// allowed range, not pyo3's OverflowError), and `given` puts the caller's value back in the
+/// error.
+fn given(e: TheoryError, name: &str, value: i64) -> PyErr {
+    match e {
+        TheoryError::OutOfRange { name: n, range, .. } if n == name => value_error(TheoryError::OutOfRange {
+            name: n,
+            value: value as f64,
+            range,
+        }),
+        other => value_error(other),
+    }
+}
+
+fn dim_of(dim: i64) -> PyResult<Dim> {
+    Dim::new(u32::try_from(dim).unwrap_or(u32::MAX)).map_err(|e| given(e, "dim", dim))
 }
 
 /// The mechanics of every point, validated (ValueError naming the first bad parameter).
@@ -70,7 +85,7 @@ fn runtime_error(e: TheoryError) -> PyErr {
 fn per_point<T: Send + Clone>(
     py: Python<'_>,
     arrays: [&PyReadonlyArray1<'_, f64>; 4],
-    dim: u32,
+    dim: i64,
     nan: T,
     f: impl Fn(&Mechanics) -> Result<T, TheoryError> + Send + Sync,
 ) -> PyResult<Vec<T>> {
@@ -105,7 +120,7 @@ fn chi<'py>(
     mu: PyReadonlyArray1<'py, f64>,
     omega: PyReadonlyArray1<'py, f64>,
     case: &str,
-    dim: u32,
+    dim: i64,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let case = case_of(case)?;
     let out = per_point(py, [&alpha, &alpha0, &mu, &omega], dim, f64::NAN, |m| {
@@ -123,7 +138,7 @@ fn thermal_diffusion_factor<'py>(
     mu: PyReadonlyArray1<'py, f64>,
     omega: PyReadonlyArray1<'py, f64>,
     case: &str,
-    dim: u32,
+    dim: i64,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let case = case_of(case)?;
     let out = per_point(py, [&alpha, &alpha0, &mu, &omega], dim, f64::NAN, |m| {
@@ -143,7 +158,7 @@ fn diffusion_coefficients<'py>(
     mu: PyReadonlyArray1<'py, f64>,
     omega: PyReadonlyArray1<'py, f64>,
     case: &str,
-    dim: u32,
+    dim: i64,
     thermostat: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let case = case_of(case)?;
@@ -191,10 +206,10 @@ fn marginal_mu_primary<'py>(
     alpha: PyReadonlyArray1<'py, f64>,
     alpha0: PyReadonlyArray1<'py, f64>,
     case: &str,
-    dim: u32,
+    dim: i64,
     mu_min: f64,
     mu_max: f64,
-    points: usize,
+    points: i64,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let (o, a, a0) = (
         slice(&omega, "omega")?,
@@ -204,8 +219,9 @@ fn marginal_mu_primary<'py>(
     let ones = vec![1.0; o.len()];
     let ms = mechanics(a, a0, &ones, o, dim_of(dim)?)?;
     let case = case_of(case)?;
-    let scan = MarginalScan::new(mu_min, mu_max, points).map_err(value_error)?;
-    let out = interruptible(py, &ms, points, |m| {
+    let scan = MarginalScan::new(mu_min, mu_max, usize::try_from(points).unwrap_or(usize::MAX))
+        .map_err(|e| given(e, "points", points))?;
+    let out = interruptible(py, &ms, scan.points, |m| {
         Ok(marginal_mu(m, case, &scan)?.first().copied().unwrap_or(f64::NAN))
     })?;
     let out: Result<Vec<f64>, TheoryError> = out.into_iter().collect();
@@ -226,7 +242,7 @@ fn profiles<'py>(
     mu: f64,
     omega: f64,
     case: &str,
-    dim: u32,
+    dim: i64,
     t_ratio: f64,
     h: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
@@ -263,7 +279,7 @@ fn profiles<'py>(
 
 /// The Case II uniform-shear-flow state (Grad) of one point: a*, gas and impurity tensors.
 #[pyfunction]
-fn usf<'py>(py: Python<'py>, alpha: f64, alpha0: f64, mu: f64, omega: f64, dim: u32) -> PyResult<Bound<'py, PyDict>> {
+fn usf<'py>(py: Python<'py>, alpha: f64, alpha0: f64, mu: f64, omega: f64, dim: i64) -> PyResult<Bound<'py, PyDict>> {
     let m = Mechanics::new(alpha, alpha0, mu, omega, dim_of(dim)?).map_err(value_error)?;
     let chi = granseg_theory::chi(&m, Case::II).map_err(runtime_error)?;
     let gas = GasShear::new(&m);

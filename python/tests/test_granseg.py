@@ -146,6 +146,9 @@ def test_an_unused_engine_table_is_a_warning():
     with pytest.warns(UserWarning, match=r'\[md\] is not used by engine = "dsmc"') as caught:
         granseg.Simulation(TINY, **{"md.kick_interval": 0.05})
     assert caught[0].filename == __file__, "the warning points at the caller's line"
+    with pytest.warns(UserWarning, match=r'settings\[1\]: \[md\] is not used by engine = "dsmc"') as caught:
+        granseg.sweep([TINY, {**TINY, "md.kick_interval": 0.05}])
+    assert [w.filename for w in caught] == [__file__], "once, at the caller's line"
     with pytest.raises(ValueError, match="md.kick_interval"):
         granseg.Simulation(TINY, **{"md.kick_interval": -1.0})
     import warnings
@@ -238,6 +241,12 @@ def test_profiles_take_the_shape_of_y():
     assert granseg.profiles(0.9, 0.9, 2.0, 1.0, y=0.0)["temperature"].shape == ()
     with pytest.raises(ValueError, match=r"points = 1e12 is outside the allowed range \[2, 1000000\]"):
         granseg.marginal_mu(1.0, 0.9, 0.7, points=10**12)
+    # Negative integers are out of range too (a ValueError, not an OverflowError).
+    with pytest.raises(ValueError, match=r"points = -1 is outside the allowed range \[2, 1000000\]"):
+        granseg.marginal_mu(1.0, 0.9, 0.7, points=-1)
+    for call in (lambda: granseg.chi(0.9, 0.9, 2.0, 1.0, dim=-1), lambda: granseg.usf(0.9, 0.9, 2.0, 1.0, dim=-1)):
+        with pytest.raises(ValueError, match=r"dim = -1 is outside the allowed range \{2, 3\}"):
+            call()
 
 
 def test_sweep_on_all_cores():

@@ -117,6 +117,17 @@ fn values(key: &str, v: &toml::Value) -> Result<Vec<toml::Value>, SweepError> {
     }
 }
 
+/// For a text value that the input could not take as a number: how a range and a list are
+/// written (a text that is not "start:end:count" is a single value, such as "0.8-0.9").
+fn range_hint(set: &[(String, toml::Value)], message: &str) -> &'static str {
+    let text_given = set.iter().any(|(_, v)| v.is_str());
+    if text_given && message.contains("invalid type: string") {
+        " (in sweep.vary a range is written \"start:end:count\", such as \"0.5:4:8\", and a list as [0.5, 1.0, 2.0])"
+    } else {
+        ""
+    }
+}
+
 /// Set a dotted key ("impurity.mu") in a TOML table.
 fn set(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<(), SweepError> {
     let mut parts: Vec<&str> = key.split('.').collect();
@@ -227,8 +238,13 @@ impl SweepFile {
                     let seed = fnv1a(&format!("{}|{label}", self.sweep.seed));
                     table.insert("seed".into(), toml::Value::Integer((seed >> 1) as i64));
                     let text = toml::to_string(&table).map_err(|e| SweepError(e.to_string()))?;
-                    let config =
-                        Config::from_toml(&text).map_err(|e| SweepError(format!("point [{label}]: {}", e.message)))?;
+                    let config = Config::from_toml(&text).map_err(|e| {
+                        SweepError(format!(
+                            "point [{label}]: {}{}",
+                            e.message,
+                            range_hint(&set, &e.message)
+                        ))
+                    })?;
                     let params = Parameters::new(&config).map_err(|e| SweepError(format!("point [{label}]: {e}")))?;
                     // The id hashes the point's whole input, so that a rerun after the base
                     // changed runs every point again instead of reusing the old results.
@@ -625,5 +641,24 @@ sample = 2
         assert!(e.0.contains("impurity.mu = -2 is outside the allowed range"), "{e}");
         let e = SweepFile::from_toml(&FILE.replace("seed = 5", "seed = 5\nbogus = 1")).unwrap_err();
         assert!(e.0.contains("unknown field `bogus`"), "{e}");
+    }
+
+    #[test]
+    fn a_text_that_is_not_a_range_says_how_ranges_are_written() {
+        let e = SweepFile::from_toml(&FILE.replace("[0.5, 2.0]", "\"0.8-0.9\""))
+            .unwrap()
+            .points()
+            .unwrap_err();
+        assert!(
+            e.0.contains("impurity.mu = 0.8-0.9]: invalid type: string \"0.8-0.9\""),
+            "{e}"
+        );
+        assert!(e.0.contains("a range is written \"start:end:count\""), "{e}");
+        // A number out of range is not a matter of writing.
+        let e = SweepFile::from_toml(&FILE.replace("[0.5, 2.0]", "[0.5, -2.0]"))
+            .unwrap()
+            .points()
+            .unwrap_err();
+        assert!(!e.0.contains("start:end:count"), "{e}");
     }
 }
