@@ -31,6 +31,7 @@ __all__ = [
     "thermal_diffusion_factor",
     "diffusion_coefficients",
     "marginal_mu",
+    "marginal_mu_roots",
     "profiles",
     "usf",
     "Simulation",
@@ -66,9 +67,11 @@ def thermal_diffusion_factor(alpha, alpha0, mu, omega, case: str = "I", dim: int
 def diffusion_coefficients(
     alpha, alpha0, mu, omega, case: str = "I", dim: int = 3, thermostat: str = "derived"
 ) -> Dict[str, np.ndarray]:
-    """Collision frequencies nu1..nu7 (VGK14 A4-A10) and the reduced diffusion coefficients
-    D0*, DT*, D* in the first (eq. 3.2: d0_first, dt_first, d_first) and second (A1-A3: d0,
-    dt, d) Sonine approximations, with chi and Lambda. `thermostat` selects the determinant's
+    """The columns of `granseg theory coefficients`: chi, the cooling rates zeta* (eq. 3.5) and
+    zeta0* (eq. 3.6, at chi) in units of nu = n sigma^(d-1) sqrt(2T/m), the collision
+    frequencies nu1..nu7 (VGK14 A4-A10) and A, B, C, D (A11-A14), the reduced diffusion
+    coefficients D0*, DT*, D* in the first (eq. 3.2: d0_first, dt_first, d_first) and second
+    (A1-A3: d0, dt, d) Sonine approximations, and Lambda. `thermostat` selects the determinant's
     forcing term: "derived" (mu zeta*/chi), "printed" (zeta*, as in the appendix) or "none"."""
     shape, (a, a0, m, o) = _broadcast(alpha=alpha, alpha0=alpha0, mu=mu, omega=omega)
     out = _granseg.diffusion_coefficients(a, a0, m, o, case, dim, thermostat)
@@ -84,6 +87,17 @@ def marginal_mu(
     order: omega first, then alpha and alpha0."""
     shape, (o, a, a0) = _broadcast(omega=omega, alpha=alpha, alpha0=alpha0)
     return _granseg.marginal_mu_primary(o, a, a0, case, dim, mu_min, mu_max, points).reshape(shape)
+
+
+def marginal_mu_roots(
+    omega: float, alpha: float, alpha0: float, case: str = "I", dim: int = 3, mu_min: float = 0.01,
+    mu_max: float = 100.0, points: int = 400
+) -> np.ndarray:
+    """Every mass ratio mu_c in [mu_min, mu_max] at which Lambda changes sign, for one (omega,
+    alpha, alpha0), in increasing order (the first is `marginal_mu`'s primary root; empty where
+    there is none), as `granseg theory marginal` lists them: the scan of `marginal_mu`, each
+    sign change refined by Brent's method."""
+    return _granseg.marginal_mu_roots(float(omega), float(alpha), float(alpha0), case, dim, mu_min, mu_max, points)
 
 
 def profiles(

@@ -5,6 +5,7 @@
 
 use granseg_core::{Config, Parameters};
 use granseg_sim::{Checkpoint, Observer, Run, RunError};
+use granseg_theory::cooling;
 use granseg_theory::diffusion::{CollisionFrequencies, DiffusionCoefficients, Thermostat};
 use granseg_theory::shear::{GasShear, TracerShear};
 use granseg_theory::{lambda_at, marginal_mu, Case, Dim, LtuProfile, MarginalScan, Mechanics, TheoryError};
@@ -163,17 +164,20 @@ fn diffusion_coefficients<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let case = case_of(case)?;
     let thermostat: Thermostat = thermostat.parse().map_err(value_error)?;
-    const KEYS: [&str; 15] = [
-        "chi", "nu1", "nu2", "nu3", "nu4", "nu5", "nu6", "nu7", "d0_first", "dt_first", "d_first", "d0", "dt", "d",
-        "lambda",
+    // The columns of `granseg theory coefficients`.
+    const KEYS: [&str; 21] = [
+        "chi", "zeta", "zeta0", "nu1", "nu2", "nu3", "nu4", "nu5", "nu6", "nu7", "A", "B", "C", "D", "d0_first",
+        "dt_first", "d_first", "d0", "dt", "d", "lambda",
     ];
-    let rows = per_point(py, [&alpha, &alpha0, &mu, &omega], dim, [f64::NAN; 15], |m| {
+    let rows = per_point(py, [&alpha, &alpha0, &mu, &omega], dim, [f64::NAN; 21], |m| {
         let c = granseg_theory::chi(m, case)?;
         let f = CollisionFrequencies::new(m, c);
         let first = DiffusionCoefficients::first_sonine(m, c, &f);
         let second = DiffusionCoefficients::second_sonine(m, c, &f, thermostat);
         Ok([
             c,
+            cooling::zeta_star(m),
+            cooling::zeta0_star(m, c),
             f.nu1,
             f.nu2,
             f.nu3,
@@ -181,6 +185,10 @@ fn diffusion_coefficients<'py>(
             f.nu5,
             f.nu6,
             f.nu7,
+            f.a,
+            f.b,
+            f.c,
+            f.d,
             first.d0,
             first.dt,
             first.d,
@@ -229,6 +237,34 @@ fn marginal_mu_primary<'py>(
         py,
         out.map_err(|e| PyRuntimeError::new_err(e.to_string()))?,
     ))
+}
+
+/// Every root μ_c of Λ(μ) = 0 for one (ω, α, α0), in increasing order (empty where the scan
+/// finds none).
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+fn marginal_mu_roots<'py>(
+    py: Python<'py>,
+    omega: f64,
+    alpha: f64,
+    alpha0: f64,
+    case: &str,
+    dim: i64,
+    mu_min: f64,
+    mu_max: f64,
+    points: i64,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let m = Mechanics::new(alpha, alpha0, 1.0, omega, dim_of(dim)?).map_err(value_error)?;
+    let case = case_of(case)?;
+    let scan = MarginalScan::new(mu_min, mu_max, usize::try_from(points).unwrap_or(usize::MAX))
+        .map_err(|e| given(e, "points", points))?;
+    let roots = interruptible(py, &[m], scan.points, |m| marginal_mu(m, case, &scan))?;
+    let roots = roots
+        .into_iter()
+        .next()
+        .expect("one point")
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    Ok(PyArray1::from_vec(py, roots))
 }
 
 /// Uniform-heat-flux profiles at positions y (mean free paths) for one point.
@@ -587,6 +623,7 @@ fn _granseg(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(thermal_diffusion_factor, m)?)?;
     m.add_function(wrap_pyfunction!(diffusion_coefficients, m)?)?;
     m.add_function(wrap_pyfunction!(marginal_mu_primary, m)?)?;
+    m.add_function(wrap_pyfunction!(marginal_mu_roots, m)?)?;
     m.add_function(wrap_pyfunction!(profiles, m)?)?;
     m.add_function(wrap_pyfunction!(usf, m)?)?;
     m.add_function(wrap_pyfunction!(validate, m)?)?;

@@ -52,12 +52,20 @@ def test_coefficients_and_marginal_equal_cli():
     rows = cli_rows("theory", "coefficients", "--alpha", "0.8", "--alpha0", "0.6", "--mu", "3", "--omega", "2",
                     "--case", "I", "--thermostat", "printed", "--format", "json")
     c = granseg.diffusion_coefficients(0.8, 0.6, 3.0, 2.0, case="I", thermostat="printed")
-    for key in ["nu1", "nu4", "nu7", "d0", "dt", "d", "lambda"]:
-        assert c[key] == pytest.approx(rows[0][key], rel=1e-14)
+    assert sorted(c) == sorted(k for k in rows[0] if k not in ("alpha", "alpha0", "mu", "omega", "dim", "case",
+                                                                 "thermostat")), "the CLI's columns"
+    for key in c:
+        assert c[key] == pytest.approx(rows[0][key], rel=1e-14), key
     rows = cli_rows("theory", "marginal", "--alpha", "0.9", "--alpha0", "0.7", "--omega", "0.5,1,2",
                     "--case", "II", "--format", "json")
     mu_c = granseg.marginal_mu(np.array([0.5, 1.0, 2.0]), 0.9, 0.7, case="II")
     np.testing.assert_allclose(mu_c, [r["mu_c"] for r in rows], rtol=1e-14)
+    # Every root: at alpha = alpha0 = 0.5, omega = 2 Lambda changes sign twice.
+    rows = cli_rows("theory", "marginal", "--alpha", "0.5", "--alpha0", "0.5", "--omega", "2", "--format", "json")
+    roots = granseg.marginal_mu_roots(2.0, 0.5, 0.5)
+    assert len(roots) == 2 and roots[0] == granseg.marginal_mu(2.0, 0.5, 0.5)
+    np.testing.assert_allclose(roots, rows[0]["roots"], rtol=1e-14)
+    assert len(granseg.marginal_mu_roots(0.2, 0.5, 0.5)) == 0
 
 
 def test_an_unsolvable_point_is_nan_and_the_others_are_kept():
