@@ -133,8 +133,10 @@ fn equal_wall_temperatures_have_no_lambda() {
 const VALIDATION_RUN: &str = "particles = 20000\nwarmup = 300\nsample = 800\nreplicas = 2";
 
 /// χ = 1 and Λ = 0 for an impurity identical to the gas. Tolerances: 3 standard errors, and
-/// for χ the bias of a finite number of particles per cell (DSMC correlations; measured
-/// ≈ −3e-3 at ~130 particles per cell, FORMULAS.md sec. 8), allowed as 5e-3.
+/// for χ the bias of a finite number of particles per cell (DSMC correlations, FORMULAS.md
+/// sec. 8): this run with seeds 1-8 gave χ − 1 = −2.5e-3 (Case I) and −3.5e-3 (Case II), both
+/// with a spread of 0.6e-3 over the seeds, allowed as 5e-3. (Λ: −0.001 and −0.003, spreads
+/// 0.011 and 0.007, within the runs' error bars of ~0.009.)
 fn identical_tracer(case: &str) {
     let o = run(&params(&input(case, 0.9, 0.9, 1.0, 15.0, 5.0, VALIDATION_RUN, "")));
     let (chi, chi_err) = (num(&o, "chi"), num(&o, "chi_err"));
@@ -164,30 +166,42 @@ fn identical_tracer_case_ii() {
 #[test]
 #[ignore = "validation: ~20 s in release"]
 fn paper_point_case_i() {
-    // α = α0 = 0.9, μ = 2, ω = 1, T+/T− = 5, h = 15 (VGK14 Figs. 1-2). Model tolerances on top
-    // of 3σ: χ 1% (the Maxwellian approximation of eq. 3.3), Λ 0.03 (second Sonine).
+    // α = α0 = 0.9, μ = 2, ω = 1, T+/T− = 5, h = 15 (VGK14 Figs. 1-2). The model allowances on
+    // top of 3σ come from this run with seeds 1-8 (the test uses seed 7; spreads are the
+    // standard deviation over the seeds):
+    // - χ = 1.1696 (spread 0.0006) against 1.1733 of eq. 3.3 (Maxwellian approximation, and
+    //   the bias of ~130 particles per cell): 0.32% below, allowed as 0.5%.
+    // - Λ = 0.193 (spread 0.0077) against 0.197 (second Sonine): 0.004 below, allowed as 0.01.
+    // - The bulk spreads of q_y (0.0026, spread 0.00045) and P_yy (3.6e-4, spread 0.9e-4) are
+    //   bounded at about their mean plus 5 spreads.
     let o = run(&params(&input("I", 0.9, 0.9, 2.0, 15.0, 5.0, VALIDATION_RUN, "")));
     let (chi, chi_err, chi_th) = (num(&o, "chi"), num(&o, "chi_err"), theory(&o, "chi"));
     let (lambda, lambda_err, lambda_th) = (num(&o, "lambda"), num(&o, "lambda_err"), theory(&o, "lambda"));
     assert!(
-        (chi - chi_th).abs() < 3.0 * chi_err + 0.01 * chi_th,
+        (chi - chi_th).abs() < 3.0 * chi_err + 0.005 * chi_th,
         "χ = {chi} ± {chi_err} vs {chi_th}"
     );
     assert!(
-        (lambda - lambda_th).abs() < 3.0 * lambda_err + 0.03,
+        (lambda - lambda_th).abs() < 3.0 * lambda_err + 0.01,
         "Λ = {lambda} ± {lambda_err} vs {lambda_th}"
     );
-    assert!(num(&o, "heat_flux_spread") < 0.02 && num(&o, "pyy_spread") < 0.005);
+    let (q, pyy) = (num(&o, "heat_flux_spread"), num(&o, "pyy_spread"));
+    assert!(q < 0.005 && pyy < 0.001, "bulk spreads: q_y {q}, P_yy {pyy}");
 }
 
 #[test]
 #[ignore = "validation: ~30 s in release"]
 fn paper_point_case_ii() {
-    // As Case I, with the wall speed found by the energy balance. Model tolerances: χ 2%
-    // (linear Grad solution of uniform shear flow), Λ 0.05: the ansatz Λ(Ξ, χ_II) ignores the
-    // shear dependence of the diffusion coefficients; at this shear rate (a* ≈ 1.44) DSMC runs
-    // give 0.22-0.26 against 0.215 depending on the seed, a spread larger than the blocking
-    // error bars (the impurity profile relaxes slowly).
+    // As Case I, with the wall speed found by the energy balance. Measured as in Case I over
+    // seeds 1-8, against linear Grad for uniform shear flow (a*, χ) and the ansatz Λ(Ξ, χ_II),
+    // which ignores the shear dependence of the diffusion coefficients:
+    // - χ = 1.1014 (spread 0.0008) against 1.1158: 1.3% below, allowed as 2%.
+    // - Λ = 0.259 (spread 0.0058; with one replica, as in `reproduce --quick`, 0.256, spread
+    //   0.013) against 0.215: 0.044 above, allowed as 0.05. The error bars of the runs
+    //   (0.007-0.016) cover the spread over seeds; the offset is the ansatz's.
+    // - a* = 1.485 (spread 0.0056) against 1.4386: 3.2% above, allowed as 4.5%.
+    // - The bulk energy balance is off by 0.005 (spread 0.006, largest 0.011): bounded at 0.02.
+    // - The bulk spread of P_xy is 9.2e-4 (spread 1.9e-4): bounded at 0.002.
     let o = run(&params(&input("II", 0.9, 0.9, 2.0, 15.0, 5.0, VALIDATION_RUN, "")));
     let (chi, chi_err, chi_th) = (num(&o, "chi"), num(&o, "chi_err"), theory(&o, "chi"));
     let (lambda, lambda_err, lambda_th) = (num(&o, "lambda"), num(&o, "lambda_err"), theory(&o, "lambda"));
@@ -202,8 +216,8 @@ fn paper_point_case_ii() {
     let imbalance = o.summary["energy_balance"]["relative_imbalance"].as_f64().unwrap();
     assert!(imbalance.abs() < 0.02, "bulk energy balance off by {imbalance}");
     let (a, a_th) = (num(&o, "a_star"), num(&o, "a_star_theory"));
-    assert!((a / a_th - 1.0).abs() < 0.05, "a* = {a} vs Grad {a_th}");
-    assert!(num(&o, "pxy_spread") < 0.01);
+    assert!((a / a_th - 1.0).abs() < 0.045, "a* = {a} vs Grad {a_th}");
+    assert!(num(&o, "pxy_spread") < 0.002, "P_xy spread {}", num(&o, "pxy_spread"));
 }
 
 #[test]
@@ -211,13 +225,16 @@ fn md_elastic_fourier_flow() {
     // Event-driven MD between thermal walls at the paper's conditions (φ = 0.0071, h = 15,
     // T+/T− = 5): T^{3/2} linear in the bulk, and the total fluxes (free flights through the
     // planes plus the collisional transfer between centres on either side of a plane) uniform:
-    // q_y and P_yy. 30 bins keep the statistical scatter of T per bin (~0.3%) well below the 1%
-    // allowed for the rms deviation from a line; the bulk starts 3 local mean free paths from
-    // the walls (at 2, the cold Knudsen layer bends the first bulk bin by ~4%). Without the
-    // collisional transfer (~2% of the fluxes here, growing with the density n ∝ 1/T) the
-    // spreads were 0.4-0.6% (q_y) and 0.6% (P_yy); with it, 0.34% and 0.05% here (0.15% and
-    // below 0.1% with twice the samples), so 1% and 0.5% leave room for the scatter. Impurities
-    // are 1%: their collisions with the gas exchange heat that the gas's fluxes do not count.
+    // q_y and P_yy. 30 bins; the bulk starts 3 local mean free paths from the walls (at 2, the
+    // cold Knudsen layer bends the first bulk bin by ~4%). Impurities are 1%: their collisions
+    // with the gas exchange heat that the gas's fluxes do not count. This run with seeds 1-8
+    // gave (mean, spread over the seeds, largest):
+    // - T^{3/2} residual: 0.0058, 0.0017, 0.0095: bounded at the mean plus 3 spreads, 0.011.
+    // - q_y spread: 0.0037, 0.0017, 0.0071: bounded at 0.01. Without the collisional transfer
+    //   (~2% of the fluxes here, growing with the density n ∝ 1/T) it was 0.004-0.006, so this
+    //   bound does not see that transfer at this length; the P_yy bound does:
+    // - P_yy spread: 5.5e-4, 2.2e-4, 9.6e-4, against 0.006 without the transfer: bounded at
+    //   0.002.
     let p = params(&input(
         "none",
         1.0,
@@ -233,7 +250,7 @@ fn md_elastic_fourier_flow() {
     let o = run(&p);
     assert_eq!(o.summary["engine"], "md");
     assert!(
-        num(&o, "t32_residual") < 0.01,
+        num(&o, "t32_residual") < 0.011,
         "T^(3/2) not linear: {}",
         num(&o, "t32_residual")
     );
@@ -243,7 +260,7 @@ fn md_elastic_fourier_flow() {
         num(&o, "heat_flux_spread")
     );
     assert!(
-        num(&o, "pyy_spread") < 0.005,
+        num(&o, "pyy_spread") < 0.002,
         "P_yy not constant: {}",
         num(&o, "pyy_spread")
     );
@@ -257,29 +274,49 @@ fn md_agrees_with_dsmc_in_case_ii() {
     // both engines). The impurities are 2% of the particles, close to the tracer limit that
     // DSMC (Boltzmann-Lorentz) simulates exactly: with 10% impurities of mass 2 the MD gas
     // itself changed (a* 4% and χ 1.8% above DSMC; the heavy impurities alter its viscosity
-    // and cooling), with 2% a* agreed to 0.3% and χ within its error. Tolerances on top of 3
-    // combined standard errors: a* 2% and χ 1% (MD is not at zero density: g(σ) − 1 ≈ 0.018 at
-    // φ = 0.0071), Λ 0.05 (the seed-to-seed spread of Case II Λ, see paper_point_case_ii).
-    // The warmup is twice Case I's: the shear flow builds up from rest across the slab (with
-    // 150 collisions per particle the MD bulk was still heating up when the calibration ended).
+    // and cooling). The warmup is twice Case I's: the shear flow builds up from rest across
+    // the slab (with 150 collisions per particle the MD bulk was still heating up when the
+    // calibration ended). Bounds from this pair of runs with seeds 7, 1, 2, 3:
+    // - The calibration stops once |H − C| is below twice the error of a round (2-4% of C), so
+    //   the MD runs end 0.015 off balance on average (spread 0.021, largest 0.039): bounded at
+    //   0.06, which a calibration that does not work (0.5 off, `unbalanced_case_ii_walls...`)
+    //   does not meet.
+    // - a* follows that imbalance δ (the viscous heating grows as a*², so a*/√(1 + δ) is the
+    //   shear rate at balance). At balance MD's a* is 1.55% above DSMC's (spread 0.34%; MD is
+    //   not at zero density, g(σ) − 1 ≈ 0.018 at φ = 0.0071): bounded at 3%.
+    // - χ: MD − DSMC = +0.001, +0.013, +0.018, +0.004 (combined errors ~0.01): 3 combined
+    //   errors and 1% for the finite density.
+    // - Λ: within 3 combined errors (~0.1: 200 impurities), no allowance: both engines solve
+    //   the same problem, so the ansatz's offset of paper_point_case_ii is not in it.
     let (md, dsmc) = md_and_dsmc(
         "II",
         "particles = 10000\nwarmup = 300\nsample = 400",
         "[md]\nimpurities = 200",
     );
-    let (a_md, a_dsmc) = (num(&md, "a_star"), num(&dsmc, "a_star"));
-    assert!((a_md / a_dsmc - 1.0).abs() < 0.02, "a*: MD {a_md} vs DSMC {a_dsmc}");
+    let imbalance = |o: &Outcome| o.summary["energy_balance"]["relative_imbalance"].as_f64().unwrap();
+    assert!(
+        imbalance(&md).abs() < 0.06,
+        "MD bulk energy balance off by {}",
+        imbalance(&md)
+    );
+    let balanced = |o: &Outcome| num(o, "a_star") / (1.0 + imbalance(o)).sqrt();
+    let (a_md, a_dsmc) = (balanced(&md), balanced(&dsmc));
+    assert!(
+        (a_md / a_dsmc - 1.0).abs() < 0.03,
+        "a* at balance: MD {a_md} vs DSMC {a_dsmc}"
+    );
     assert_agree(&md, &dsmc, "chi", 0.01 * num(&dsmc, "chi"));
-    assert_agree(&md, &dsmc, "lambda", 0.05);
-    let imbalance = md.summary["energy_balance"]["relative_imbalance"].as_f64().unwrap();
-    assert!(imbalance.abs() < 0.02, "MD bulk energy balance off by {imbalance}");
+    assert_agree(&md, &dsmc, "lambda", 0.0);
 }
 
 #[test]
 #[ignore = "validation: ~2 min in release"]
 fn md_agrees_with_dsmc_in_case_i() {
     // φ = 0.0071, α = α0 = 0.9, μ = 2: MD (no molecular chaos assumed) against DSMC of the
-    // Boltzmann equations; χ and Λ within 3 combined standard errors.
+    // Boltzmann equations; χ and Λ within 3 combined standard errors. With seeds 7, 1, 2, 3
+    // MD − DSMC was −0.0035, +0.0014, −0.0006, −0.0000 in χ (combined errors 0.0019-0.0035)
+    // and +0.004, −0.056, +0.035, −0.019 in Λ (combined errors 0.035-0.06): the 10% impurities
+    // (1000) shift neither beyond its error here.
     let (md, dsmc) = md_and_dsmc(
         "I",
         "particles = 10000\nwarmup = 100\nsample = 400",
