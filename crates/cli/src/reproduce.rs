@@ -4,7 +4,6 @@
 
 use crate::interrupt::{Stop, SWEEP_STOPPING};
 use crate::plot::{self, Figure, Line, Marker};
-use crate::UsageError;
 use anyhow::Result;
 use base64::Engine as _;
 use clap::Args;
@@ -30,7 +29,7 @@ pub struct ReproduceArgs {
     /// Minimal sizes, for tests.
     #[arg(long, hide = true, conflicts_with_all = ["quick", "full"])]
     pub smoke: bool,
-    /// Points run at the same time (default: all cores).
+    /// Points run at the same time, in [1, 1024] (default: all cores).
     #[arg(long)]
     pub jobs: Option<usize>,
 }
@@ -125,8 +124,11 @@ fn points(p: &Plan) -> Vec<Mech> {
     set
 }
 
+/// The seed of the reproduction sweep (each point's seed is hashed from it and the point).
+const SWEEP_SEED: u64 = 2014;
+
 fn sweep_text(p: &Plan, points: &[Mech]) -> String {
-    let mut t = String::from("[sweep]\nseed = 2014\ncases = [\"I\", \"II\"]\nengines = [");
+    let mut t = format!("[sweep]\nseed = {SWEEP_SEED}\ncases = [\"I\", \"II\"]\nengines = [");
     t += &p
         .engines
         .iter()
@@ -151,6 +153,8 @@ struct Sim {
     engine: String,
     chi: (f64, f64),
     lambda: (f64, f64),
+    /// Relative spread of q_y over the bulk (NaN for a derived value such as μ_c).
+    heat_flux_spread: f64,
 }
 
 fn read(v: &Value, key: &str) -> (f64, f64) {
@@ -195,6 +199,9 @@ struct Row {
     value: f64,
     err: f64,
     theory: f64,
+    heat_flux_spread: f64,
+    /// The simulated point: a value shown in two figures is one value.
+    point: (Mech, Case, String),
 }
 
 impl Row {
@@ -215,9 +222,11 @@ fn marker(s: &Sim, x: f64, y: (f64, f64), color: RGBColor) -> Marker {
     }
 }
 
-fn theory_line(label: String, color: RGBColor, case: Case, xs: &[f64], f: impl Fn(f64) -> Option<f64>) -> Line {
+/// The theory of one series in one case, at `xs`.
+fn theory_line(series: &str, color: RGBColor, case: Case, xs: &[f64], f: impl Fn(f64) -> Option<f64>) -> Line {
     Line {
-        label,
+        series: series.into(),
+        label: format!("{series}, case {case}"),
         color,
         dashed: case == Case::I,
         points: xs.iter().map(|&x| (x, f(x).unwrap_or(f64::NAN))).collect(),
@@ -248,9 +257,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     } else {
         Level::Quick
     };
-    if args.jobs == Some(0) {
-        return Err(UsageError("--jobs = 0 is outside the allowed range [1, inf)".into()).into());
-    }
+    crate::sweep_cmd::check_jobs(args.jobs)?;
     let start = std::time::Instant::now();
     let p = plan(level);
     let mechs = points(&p);
@@ -259,6 +266,15 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     let sweep_points = file.points().map_err(|e| anyhow::anyhow!("internal sweep: {e}"))?;
     let out = &args.out;
     crate::output::create_out(out)?;
+    let earlier = std::fs::read_to_string(out.join("sweep.toml")).ok();
+    if earlier.is_some_and(|t| t != text) {
+        eprintln!(
+            "warning: {} holds another reproduction (its sweep.toml differs: another level or version); its \
+             finished points stay in {}, and the figures and report are redrawn from this one's points",
+            out.display(),
+            out.join("sweep").join("points").display()
+        );
+    }
     crate::output::write_atomically(&out.join("sweep.toml"), |w| w.write_all(text.as_bytes()))?;
     eprintln!(
         "[granseg] reproduce ({level:?}): {} simulation points in {}",
@@ -306,6 +322,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
                     let paper = s["lambda_bulk_minus_whole"].as_f64().unwrap_or(0.0);
                     (l, e.hypot(paper))
                 },
+                heat_flux_spread: s["heat_flux_spread"].as_f64().unwrap_or(f64::NAN),
             })
         })
         .collect();
@@ -316,13 +333,29 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         figure3(&sims, &mut rows),
         figure4(&sims, &p, &mut rows),
     ];
+    let setting = setting(&p, &sweep_points[0].params);
     let stems = ["fig1_chi", "fig2_lambda_alpha", "fig3_lambda_mu_omega", "fig4_marginal"];
     for ((fig, data), stem) in figures.iter().zip(stems) {
         plot::write(fig, &out.join(stem))?;
-        write_figure_csv(&out.join(format!("{stem}.csv")), fig, data)?;
+        write_figure_csv(&out.join(format!("{stem}.csv")), level, &setting, fig, data)?;
     }
     let seconds = start.elapsed().as_secs_f64();
-    write_report(out, level, &rows, &stems, &report.failures, seconds)?;
+    // The points' own run times: a resumed reproduction took them in earlier invocations.
+    let compute: f64 = report
+        .summaries
+        .iter()
+        .flatten()
+        .filter_map(|s| s["wall_seconds"].as_f64())
+        .sum();
+    write_report(
+        out,
+        level,
+        &setting,
+        &rows,
+        &stems,
+        &report.failures,
+        (compute, seconds),
+    )?;
     println!(
         "reproduce ({level:?}): {} of {} points, {} of {} values agree with the theory within 2 error bars; {:.0} s; wrote {}/REPORT.md",
         sims.len(),
@@ -372,6 +405,8 @@ fn record(
         value: value.0,
         err: value.1,
         theory,
+        heat_flux_spread: s.heat_flux_spread,
+        point: (s.mech, s.case, s.engine.clone()),
     });
 }
 
@@ -382,8 +417,9 @@ fn versus_alpha(sims: &[Sim], rows: &mut Vec<Row>, f: &AlphaFigure) -> (Figure, 
     let mut data = Data::new();
     for (k, &mu) in f.mus.iter().enumerate() {
         let color = PAPER_COLORS[k + f.first_color];
+        let series = format!("μ = {mu}");
         for case in Case::ALL {
-            lines.push(theory_line(format!("μ = {mu}, case {case}"), color, case, &xs, |a| {
+            lines.push(theory_line(&series, color, case, &xs, |a| {
                 (f.theory)((a, a, mu, 1.0), case)
             }));
         }
@@ -400,7 +436,7 @@ fn versus_alpha(sims: &[Sim], rows: &mut Vec<Row>, f: &AlphaFigure) -> (Figure, 
                 &mut data,
                 f.figure,
                 what,
-                format!("mu = {mu}"),
+                series.clone(),
                 s,
                 s.mech.0,
                 value,
@@ -425,7 +461,7 @@ fn figure1(sims: &[Sim], rows: &mut Vec<Row>) -> (Figure, Data) {
         rows,
         &AlphaFigure {
             figure: "Fig. 1",
-            title: "Fig. 1: temperature ratio, omega = 1",
+            title: "Fig. 1: temperature ratio χ, ω = 1",
             y_label: "χ = T0/T",
             quantity: "chi",
             mus: &FIG1_MU,
@@ -442,7 +478,7 @@ fn figure2(sims: &[Sim], rows: &mut Vec<Row>) -> (Figure, Data) {
         rows,
         &AlphaFigure {
             figure: "Fig. 2",
-            title: "Fig. 2: thermal diffusion factor, omega = 1",
+            title: "Fig. 2: thermal diffusion factor Λ, ω = 1",
             y_label: "Λ",
             quantity: "Lambda",
             mus: &FIG2_MU,
@@ -457,30 +493,23 @@ fn figure3(sims: &[Sim], rows: &mut Vec<Row>) -> (Figure, Data) {
     let xs = logspace(0.125, 4.0, 61);
     let (blue, red) = (PAPER_COLORS[1], PAPER_COLORS[2]);
     let mut lines = Vec::new();
+    let (against_mu, against_omega) = ("against μ (ω = 1)", "against ω (μ = 1)");
     for case in Case::ALL {
-        lines.push(theory_line(
-            format!("vs mu (omega = 1), case {case}"),
-            blue,
-            case,
-            &xs,
-            |mu| lambda_of((0.9, 0.9, mu, 1.0), case),
-        ));
-        lines.push(theory_line(
-            format!("vs omega (mu = 1), case {case}"),
-            red,
-            case,
-            &xs,
-            |om| lambda_of((0.9, 0.9, 1.0, om), case),
-        ));
+        lines.push(theory_line(against_mu, blue, case, &xs, |mu| {
+            lambda_of((0.9, 0.9, mu, 1.0), case)
+        }));
+        lines.push(theory_line(against_omega, red, case, &xs, |om| {
+            lambda_of((0.9, 0.9, 1.0, om), case)
+        }));
     }
     let mut markers = Vec::new();
     let mut data = Data::new();
     for s in sims.iter().filter(|s| s.mech.0 == 0.9 && s.mech.1 == 0.9) {
         let theory = lambda_of(s.mech, s.case).unwrap_or(f64::NAN);
         let (series, x, color) = if s.mech.3 == 1.0 {
-            ("vs mu", s.mech.2, blue)
+            (against_mu, s.mech.2, blue)
         } else if s.mech.2 == 1.0 {
-            ("vs omega", s.mech.3, red)
+            (against_omega, s.mech.3, red)
         } else {
             continue;
         };
@@ -499,7 +528,7 @@ fn figure3(sims: &[Sim], rows: &mut Vec<Row>) -> (Figure, Data) {
         );
     }
     let fig = Figure {
-        title: "Fig. 3: Lambda vs mu (omega = 1, blue) and vs omega (mu = 1, red), alpha = alpha0 = 0.9".into(),
+        title: "Fig. 3: Λ against μ (ω = 1, blue) and ω (μ = 1, red), α = α0 = 0.9".into(),
         x_label: "μ, ω".into(),
         y_label: "Λ".into(),
         x_log: true,
@@ -527,7 +556,7 @@ fn figure4(sims: &[Sim], p: &Plan, rows: &mut Vec<Row>) -> (Figure, Data) {
     let color = PAPER_COLORS[0];
     let lines = Case::ALL
         .iter()
-        .map(|&case| theory_line(format!("case {case}"), color, case, &omegas, |om| mu_c_theory(om, case)))
+        .map(|&case| theory_line("μ_c", color, case, &omegas, |om| mu_c_theory(om, case)))
         .collect();
     let mut markers = Vec::new();
     let mut data = Data::new();
@@ -550,6 +579,7 @@ fn figure4(sims: &[Sim], p: &Plan, rows: &mut Vec<Row>) -> (Figure, Data) {
                     engine: engine.to_string(),
                     chi: (f64::NAN, f64::NAN),
                     lambda: (mu_c, err),
+                    heat_flux_spread: f64::NAN,
                 };
                 markers.push(marker(&s, omega, (mu_c, err), color));
                 let what = format!("mu_c at omega = {omega}");
@@ -558,7 +588,7 @@ fn figure4(sims: &[Sim], p: &Plan, rows: &mut Vec<Row>) -> (Figure, Data) {
                     &mut data,
                     "Fig. 4",
                     what,
-                    "mu_c".into(),
+                    "μ_c".into(),
                     &s,
                     omega,
                     (mu_c, err),
@@ -568,7 +598,7 @@ fn figure4(sims: &[Sim], p: &Plan, rows: &mut Vec<Row>) -> (Figure, Data) {
         }
     }
     let fig = Figure {
-        title: "Fig. 4: marginal curve Lambda = 0, alpha = 0.9, alpha0 = 0.7".into(),
+        title: "Fig. 4: marginal segregation curve Λ = 0, α = 0.9, α0 = 0.7".into(),
         x_label: "ω".into(),
         y_label: "μ".into(),
         x_log: false,
@@ -579,13 +609,25 @@ fn figure4(sims: &[Sim], p: &Plan, rows: &mut Vec<Row>) -> (Figure, Data) {
 }
 
 /// The data behind one figure: every theory line point and every simulated point.
-fn write_figure_csv(path: &Path, fig: &Figure, data: &Data) -> Result<()> {
+fn write_figure_csv(path: &Path, level: Level, setting: &Setting, fig: &Figure, data: &Data) -> Result<()> {
     crate::output::write_atomically(path, |w| {
-        writeln!(w, "# {} (granseg {})", fig.title, env!("CARGO_PKG_VERSION"))?;
         writeln!(
             w,
-            "# x = {}, y = {}; theory rows: the kinetic theory; simulation rows: err is the error bar",
+            "# {} (granseg {}, reproduce {level:?})",
+            fig.title,
+            env!("CARGO_PKG_VERSION")
+        )?;
+        writeln!(
+            w,
+            "# x = {}, y = {}; theory rows: the kinetic theory (case I dashed, case II solid in the figure)",
             fig.x_label, fig.y_label
+        )?;
+        writeln!(w, "# simulation rows: {}", setting.runs)?;
+        writeln!(w, "# {}", setting.coverage)?;
+        writeln!(
+            w,
+            "# err: the statistical (blocking) error, for Lambda combined in quadrature with |Lambda_bulk - Lambda_whole|, \
+             for mu_c the larger of the two bracketing Lambda errors over the slope of Lambda(mu); theory: at the simulated point"
         )?;
         writeln!(w, "# {}", granseg_core::UNITS)?;
         let mut csv = csv::Writer::from_writer(w);
@@ -595,7 +637,7 @@ fn write_figure_csv(path: &Path, fig: &Figure, data: &Data) -> Result<()> {
             for &(x, y) in &line.points {
                 csv.write_record([
                     "theory",
-                    &line.label,
+                    &line.series,
                     case,
                     "",
                     &number_text(x),
@@ -622,50 +664,159 @@ fn write_figure_csv(path: &Path, fig: &Figure, data: &Data) -> Result<()> {
     Ok(())
 }
 
+/// What a reproduction simulated, for the report and the figures' CSV headers.
+struct Setting {
+    /// The engines, run sizes and seed.
+    runs: String,
+    /// The parameters of each figure that were simulated, and what the level leaves out.
+    coverage: String,
+}
+
+fn setting(p: &Plan, first: &granseg_core::Parameters) -> Setting {
+    let engines = p
+        .engines
+        .iter()
+        .map(|e| e.to_uppercase())
+        .collect::<Vec<_>>()
+        .join(" and ");
+    let runs = format!(
+        "{engines}, d = 3, T+/T- = {}, h = {} mean free paths, {} particles, warmup {} and sampling {} \
+         collisions per particle, {} replica(s) per point; sweep seed {SWEEP_SEED} (each point's seed in \
+         sweep/results.csv)",
+        first.t_ratio, first.h, first.particles, first.warmup, first.sample, first.replicas
+    );
+    let list = |v: &[f64]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(", ");
+    let mut coverage = format!(
+        "Simulated: α = α0 in {{{}}} (Figs. 1-2); μ in {{{}}} at ω = 1 and ω in {{{}}} at μ = 1 (Fig. 3); \
+         ω in {{{}}} (Fig. 4)",
+        list(&p.alphas),
+        list(&p.fig3_mu),
+        list(&p.fig3_omega),
+        list(&p.fig4_omega)
+    );
+    if p.fig4_omega == [1.0] {
+        coverage += ". At ω = 1 (the mimicry point) both cases' theories give the same μ_c, so \
+                     Fig. 4's one point does not tell them apart";
+    }
+    if !p.engines.contains(&"md") {
+        coverage += "; no MD";
+    }
+    if p.engines.len() == 1 || p.fig4_omega.len() == 1 {
+        coverage += " (reproduce --full simulates more of each figure, with MD)";
+    }
+    Setting { runs, coverage }
+}
+
+/// The report's opening paragraphs (the same in REPORT.md and REPORT.html).
+fn report_intro(setting: &Setting, rows: &[Row], seconds: (f64, f64)) -> Vec<String> {
+    let mut unique: Vec<&Row> = Vec::new();
+    for r in rows {
+        let quantity = |r: &Row| r.what.split(' ').next().map(str::to_owned);
+        if !unique.iter().any(|u| u.point == r.point && quantity(u) == quantity(r)) {
+            unique.push(r);
+        }
+    }
+    let agree = unique.iter().filter(|r| r.agrees()).count();
+    let mut uneven: Vec<String> = Vec::new();
+    for r in &unique {
+        let ((a, a0, mu, omega), case, engine) = &r.point;
+        let text = format!("case {case} {engine} at α = {a}, α0 = {a0}, μ = {mu}, ω = {omega}");
+        if r.heat_flux_spread > 0.1 && !uneven.contains(&text) {
+            uneven.push(text);
+        }
+    }
+    let mut intro = vec![
+        format!(
+            "granseg {}. {}. {}.",
+            env!("CARGO_PKG_VERSION"),
+            setting.runs,
+            setting.coverage
+        ),
+        "Lines: the kinetic theory (dashed Case I, solid Case II). Points: squares DSMC, triangles MD; open \
+         Case I, filled Case II. Error bars: statistical (blocking), for Λ combined with the paper's \
+         |Λ_bulk − Λ_whole|, for μ_c the larger of the two bracketing Λ errors over the slope of Λ(μ)."
+            .to_string(),
+        format!(
+            "A value agrees when it lies within two error bars of the theory. The error bars are statistical \
+             only, with no model error: χ, measured to ~0.1%, shows \"no\" wherever the theory's \
+             approximation (the Maxwellian of eq. 3.3, ~0.3% at α = 0.9; linear Grad in Case II) is off by \
+             more. {agree} of {} simulated values agree (a value shown in two figures counted once).",
+            unique.len()
+        ),
+    ];
+    let mut flux = "q_y spread: the relative spread of the heat flux across the bulk, which the theory \
+                    assumes uniform"
+        .to_string();
+    if uneven.is_empty() {
+        flux += "; it is below 10% at every point.";
+    } else {
+        flux += &format!("; above 10% at {} point(s): {}.", uneven.len(), uneven.join("; "));
+    }
+    intro.push(flux);
+    intro.push(format!(
+        "Compute: {:.0} s over the points' runs ({:.0} s in the last invocation of reproduce).",
+        seconds.0, seconds.1
+    ));
+    intro
+}
+
 fn write_report(
     out: &Path,
     level: Level,
+    setting: &Setting,
     rows: &[Row],
     stems: &[&str],
     failures: &[String],
-    seconds: f64,
+    seconds: (f64, f64),
 ) -> Result<()> {
-    let mut md = String::new();
-    let _ = writeln!(md, "# granseg reproduction of VGK14 Figs. 1-4 ({level:?})\n");
-    let _ = writeln!(md, "granseg {}; {:.0} s. T+/T- = 5, h = 15 mean free paths, d = 3. Error bars: statistical (blocking) combined with the paper's |Lambda_bulk - Lambda_whole| for Lambda. A value agrees when it lies within two error bars of the theory.\n", env!("CARGO_PKG_VERSION"), seconds);
-    let agree = rows.iter().filter(|r| r.agrees()).count();
-    let _ = writeln!(
-        md,
-        "{agree} of {} simulated values agree with the theory.\n",
-        rows.len()
-    );
-    for f in failures {
-        let _ = writeln!(md, "- failed: {f}");
-    }
+    let intro = report_intro(setting, rows, seconds);
     let mut by_figure: BTreeMap<&str, Vec<&Row>> = BTreeMap::new();
     for r in rows {
         by_figure.entry(r.figure).or_default().push(r);
     }
+    let cells = |r: &Row| {
+        let spread = if r.heat_flux_spread.is_finite() {
+            format!("{:.3}", r.heat_flux_spread)
+        } else {
+            "-".into()
+        };
+        [
+            r.what.clone(),
+            r.case.to_string(),
+            r.engine.clone(),
+            format!("{:.4}", r.value),
+            format!("{:.4}", r.err),
+            format!("{:.4}", r.theory),
+            format!("{:+.4}", r.value - r.theory),
+            if r.agrees() { "yes" } else { "no" }.to_string(),
+            spread,
+        ]
+    };
+    const HEADER: [&str; 9] = [
+        "quantity",
+        "case",
+        "engine",
+        "simulation",
+        "error",
+        "theory",
+        "difference",
+        "agrees",
+        "q_y spread",
+    ];
+    let mut md = String::new();
+    let _ = writeln!(md, "# granseg reproduction of VGK14 Figs. 1-4 ({level:?})\n");
+    for paragraph in &intro {
+        let _ = writeln!(md, "{paragraph}\n");
+    }
+    for f in failures {
+        let _ = writeln!(md, "- failed: {f}");
+    }
     for (i, (fig, rs)) in by_figure.iter().enumerate() {
         let _ = writeln!(md, "## {fig}\n\n![{fig}]({}.png)\n", stems.get(i).unwrap_or(&""));
-        let _ = writeln!(
-            md,
-            "| quantity | case | engine | simulation | error | theory | difference | agrees |"
-        );
-        let _ = writeln!(md, "|---|---|---|---|---|---|---|---|");
+        let _ = writeln!(md, "| {} |", HEADER.join(" | "));
+        let _ = writeln!(md, "|{}", "---|".repeat(HEADER.len()));
         for r in rs {
-            let _ = writeln!(
-                md,
-                "| {} | {} | {} | {:.4} | {:.4} | {:.4} | {:+.4} | {} |",
-                r.what,
-                r.case,
-                r.engine,
-                r.value,
-                r.err,
-                r.theory,
-                r.value - r.theory,
-                if r.agrees() { "yes" } else { "no" }
-            );
+            let _ = writeln!(md, "| {} |", cells(r).join(" | "));
         }
         let _ = writeln!(md);
     }
@@ -674,7 +825,12 @@ fn write_report(
         String::from("<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>granseg reproduction</title>");
     html.push_str("<style>body{font-family:sans-serif} td,th{padding:2px 8px;border-bottom:1px solid #ccc}</style></head><body>\n");
     let _ = writeln!(html, "<h1>granseg reproduction of VGK14 Figs. 1-4 ({level:?})</h1>");
-    let _ = writeln!(html, "<p>granseg {}; {seconds:.0} s. {agree} of {} simulated values agree with the theory within two error bars.</p>", env!("CARGO_PKG_VERSION"), rows.len());
+    for paragraph in &intro {
+        let _ = writeln!(html, "<p>{}</p>", escape(paragraph));
+    }
+    for f in failures {
+        let _ = writeln!(html, "<p>failed: {}</p>", escape(f));
+    }
     for (i, (fig, rs)) in by_figure.iter().enumerate() {
         let bytes = std::fs::read(out.join(format!("{}.png", stems.get(i).unwrap_or(&"")))).unwrap_or_default();
         let _ = writeln!(
@@ -682,17 +838,19 @@ fn write_report(
             "<h2>{fig}</h2><img alt=\"{fig}\" src=\"data:image/png;base64,{}\">",
             base64::engine::general_purpose::STANDARD.encode(bytes)
         );
-        html.push_str("<table><tr><th>quantity</th><th>case</th><th>engine</th><th>simulation</th><th>error</th><th>theory</th><th>difference</th><th>agrees</th></tr>\n");
+        let _ = writeln!(html, "<table><tr><th>{}</th></tr>", HEADER.join("</th><th>"));
         for r in rs {
-            let _ = writeln!(
-                html,
-                "<tr><td>{}</td><td>{}</td><td>{}</td><td>{:.4}</td><td>{:.4}</td><td>{:.4}</td><td>{:+.4}</td><td>{}</td></tr>",
-                r.what, r.case, r.engine, r.value, r.err, r.theory, r.value - r.theory, if r.agrees() { "yes" } else { "no" }
-            );
+            let row: Vec<String> = cells(r).iter().map(|c| escape(c)).collect();
+            let _ = writeln!(html, "<tr><td>{}</td></tr>", row.join("</td><td>"));
         }
         html.push_str("</table>\n");
     }
     html.push_str("</body></html>\n");
     crate::output::write_atomically(&out.join("REPORT.html"), |w| w.write_all(html.as_bytes()))?;
     Ok(())
+}
+
+/// Text for HTML: the three characters that are markup.
+fn escape(text: &str) -> String {
+    text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
 }

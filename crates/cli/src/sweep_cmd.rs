@@ -35,7 +35,7 @@ pub struct SweepArgs {
     /// Output folder.
     #[arg(long, default_value = "granseg-sweep")]
     pub out: PathBuf,
-    /// Points run at the same time (default: all cores); results do not depend on it.
+    /// Points run at the same time, in [1, 1024] (default: all cores); results do not depend on it.
     #[arg(long)]
     pub jobs: Option<usize>,
     /// Run only shard I of N (points with index = I mod N), e.g. 0/4.
@@ -91,9 +91,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     let file = SweepFile::from_toml(&text).map_err(|e| UsageError(format!("{name}: {e}")))?;
     let points = file.points().map_err(|e| UsageError(format!("{name}: {e}")))?;
     let shard = args.shard.as_deref().map(parse_shard).transpose()?;
-    if args.jobs == Some(0) {
-        return Err(UsageError("--jobs = 0 is outside the allowed range [1, inf)".into()).into());
-    }
+    check_jobs(args.jobs)?;
     let bar = (!args.quiet && std::io::stderr().is_terminal()).then(|| {
         let bar = ProgressBar::new(points.len() as u64);
         bar.set_style(
@@ -223,5 +221,16 @@ impl Ranks {
             use mpi::traits::CommunicatorCollectives;
             world.barrier();
         }
+    }
+}
+
+/// `--jobs`, if given, in [1, MOST_JOBS].
+pub fn check_jobs(jobs: Option<usize>) -> Result<(), UsageError> {
+    match jobs {
+        Some(j) if !(1..=sweep::MOST_JOBS).contains(&j) => Err(UsageError(format!(
+            "--jobs = {j} is outside the allowed range [1, {}]",
+            sweep::MOST_JOBS
+        ))),
+        _ => Ok(()),
     }
 }

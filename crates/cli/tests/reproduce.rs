@@ -21,14 +21,71 @@ fn smoke_reproduction_writes_every_file() {
         }
         let csv = std::fs::read_to_string(dir.join(format!("{stem}.csv"))).unwrap();
         assert!(csv.contains("\ntheory,") && csv.starts_with("# "), "{stem}.csv");
+        // The header says how the points were simulated and what err is.
+        for part in [
+            "# simulation rows: DSMC, d = 3, T+/T- = 5",
+            "sweep seed 2014",
+            "# err: ",
+        ] {
+            assert!(csv.contains(part), "{stem}.csv lacks {part:?}");
+        }
     }
+    // A theory line and the simulated points of its series share the series' name.
+    let fig2 = std::fs::read_to_string(dir.join("fig2_lambda_alpha.csv")).unwrap();
+    assert!(fig2.contains("\ntheory,μ = 2,II,") && fig2.contains("\nsimulation,μ = 2,II,dsmc,"));
     let report = std::fs::read_to_string(dir.join("REPORT.md")).unwrap();
     for fig in ["## Fig. 1", "## Fig. 2", "## Fig. 3"] {
         assert!(report.contains(fig), "{fig} missing from the report");
     }
-    assert!(report.contains("| agrees |"));
+    assert!(report.contains("| agrees | q_y spread |"));
+    // Figs. 2 and 3 both show Λ at α = α0 = 0.9, ω = 1 and μ = 0.5 and 2, in both cases:
+    // four values, each counted once.
+    let rows = report.matches("\n| ").count() - report.matches("\n| quantity |").count();
+    assert!(
+        report.contains(&format!("of {} simulated values agree", rows - 4)),
+        "{rows} rows: {report}"
+    );
+    for part in ["squares DSMC", "open Case I, filled Case II", "Compute: "] {
+        assert!(report.contains(part), "the report lacks {part:?}");
+    }
     let html = std::fs::read_to_string(dir.join("REPORT.html")).unwrap();
     assert!(html.contains("data:image/png;base64,") && html.contains("<table>"));
+    assert!(html.contains("squares DSMC") && html.contains("|Λ_bulk − Λ_whole|"));
     assert!(dir.join("sweep").join("results.csv").exists());
+    // The legend names the symbols.
+    let svg = std::fs::read_to_string(dir.join("fig2_lambda_alpha.svg")).unwrap();
+    assert!(svg.contains("DSMC, case II"));
+    // Another level's reproduction in the folder (here: its sweep.toml) is a warning.
+    std::fs::write(dir.join("sweep.toml"), "# a --full sweep\n").unwrap();
+    let again = Command::new(env!("CARGO_BIN_EXE_granseg"))
+        .args(["reproduce", "--smoke", "--out", dir.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&again.stderr);
+    assert!(
+        again.status.success() && stderr.contains("holds another reproduction"),
+        "{stderr}"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn too_many_jobs_are_bad_input() {
+    let o = Command::new(env!("CARGO_BIN_EXE_granseg"))
+        .args([
+            "reproduce",
+            "--smoke",
+            "--jobs",
+            "100000",
+            "--out",
+            "/nonexistent/never",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains("--jobs = 100000 is outside the allowed range [1, 1024]"),
+        "{stderr}"
+    );
 }

@@ -84,6 +84,10 @@ fn fnv1a(text: &str) -> u64 {
 /// The most points a sweep may hold per engine and case (a range's count included).
 pub const MOST_POINTS: usize = 100_000;
 
+/// The most points run at the same time: each is a thread (100,000 of them froze a 2-core
+/// machine for minutes, beyond the reach of SIGTERM).
+pub const MOST_JOBS: usize = 1024;
+
 /// The values of one varied key: a list of numbers or a range "start:end:count".
 fn values(key: &str, v: &toml::Value) -> Result<Vec<toml::Value>, SweepError> {
     match v {
