@@ -356,12 +356,13 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         &report.failures,
         (compute, seconds),
     )?;
+    let values = distinct(&rows);
     println!(
         "reproduce ({level:?}): {} of {} points, {} of {} values agree with the theory within 2 error bars; {:.0} s; wrote {}/REPORT.md",
         sims.len(),
         sweep_points.len(),
-        rows.iter().filter(|r| r.agrees()).count(),
-        rows.len(),
+        values.iter().filter(|r| r.agrees()).count(),
+        values.len(),
         seconds,
         out.display()
     );
@@ -707,15 +708,22 @@ fn setting(p: &Plan, first: &granseg_core::Parameters) -> Setting {
     Setting { runs, coverage }
 }
 
-/// The report's opening paragraphs (the same in REPORT.md and REPORT.html).
-fn report_intro(setting: &Setting, rows: &[Row], seconds: (f64, f64)) -> Vec<String> {
+/// The rows of distinct values: a value shown in two figures (Λ at α = α0 = 0.9, ω = 1 in
+/// Figs. 2 and 3) once.
+fn distinct(rows: &[Row]) -> Vec<&Row> {
+    let quantity = |r: &Row| r.what.split(' ').next().map(str::to_owned);
     let mut unique: Vec<&Row> = Vec::new();
     for r in rows {
-        let quantity = |r: &Row| r.what.split(' ').next().map(str::to_owned);
         if !unique.iter().any(|u| u.point == r.point && quantity(u) == quantity(r)) {
             unique.push(r);
         }
     }
+    unique
+}
+
+/// The report's opening paragraphs (the same in REPORT.md and REPORT.html).
+fn report_intro(setting: &Setting, rows: &[Row], seconds: (f64, f64)) -> Vec<String> {
+    let unique = distinct(rows);
     let agree = unique.iter().filter(|r| r.agrees()).count();
     let mut uneven: Vec<String> = Vec::new();
     for r in &unique {
@@ -739,8 +747,7 @@ fn report_intro(setting: &Setting, rows: &[Row], seconds: (f64, f64)) -> Vec<Str
         format!(
             "A value agrees when it lies within two error bars of the theory. The error bars are statistical \
              only, with no model error: χ, measured to ~0.1%, shows \"no\" wherever the theory's \
-             approximation (the Maxwellian of eq. 3.3, ~0.3% at α = 0.9; linear Grad in Case II) is off by \
-             more. {agree} of {} simulated values agree (a value shown in two figures counted once).",
+             approximation (the Maxwellian of eq. 3.3 in Case I, linear Grad in Case II) is off by more. {agree} of {} simulated values agree (a value shown in two figures counted once).",
             unique.len()
         ),
     ];
@@ -754,7 +761,8 @@ fn report_intro(setting: &Setting, rows: &[Row], seconds: (f64, f64)) -> Vec<Str
     }
     intro.push(flux);
     intro.push(format!(
-        "Compute: {:.0} s over the points' runs ({:.0} s in the last invocation of reproduce).",
+        "Run time: the points' runs add up to {:.0} s (several run at once); the last invocation of \
+         reproduce took {:.0} s.",
         seconds.0, seconds.1
     ));
     intro

@@ -45,7 +45,7 @@ fn smoke_reproduction_writes_every_file() {
         report.contains(&format!("of {} simulated values agree", rows - 4)),
         "{rows} rows: {report}"
     );
-    for part in ["squares DSMC", "open Case I, filled Case II", "Compute: "] {
+    for part in ["squares DSMC", "open Case I, filled Case II", "Run time: "] {
         assert!(report.contains(part), "the report lacks {part:?}");
     }
     let html = std::fs::read_to_string(dir.join("REPORT.html")).unwrap();
