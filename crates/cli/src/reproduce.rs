@@ -81,7 +81,8 @@ fn plan(level: Level) -> Plan {
             fig3_mu: vec![0.25, 0.5, 2.0, 4.0, 8.0],
             fig3_omega: vec![0.5, 0.75, 1.5, 2.0, 3.0],
             fig4_omega: vec![0.5, 0.75, 1.0, 1.5, 2.0],
-            base: "particles = 20000\nwarmup = 300\nsample = 1000\nreplicas = 2\n[base.md]\nimpurities = 2000\n",
+            // MD with its default 2% impurities: more would change the gas (see examples/md_case_I.toml).
+            base: "particles = 20000\nwarmup = 300\nsample = 1000\nreplicas = 2\n",
             engines: &["dsmc", "md"],
         },
     }

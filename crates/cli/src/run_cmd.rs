@@ -50,7 +50,8 @@ Optional tables (defaults in brackets, then the allowed range):
             cell_occupancy [0.6 particles per cell] [0.01, 100]
             kick_interval [0.1 mean free times, Case I] [1e-4, 10]
             forcing_memory [10 kicks: running average behind the Case I noise] [1, 1e6]
-            sample_interval [0.2 mean free times] [1e-4, 100]
+            sample_interval [0.2 mean free times; Case I: from midway between two kicks]
+            [1e-4, 100]
   [output]  bins [4 per mean free path, at least 8] [8, 1e5]
             bulk_exclusion [2 local mean free paths at each wall] [0, 1e3], leaving at least
             4 bins of bulk

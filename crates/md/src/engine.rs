@@ -1017,13 +1017,33 @@ impl Md {
         (((y + 0.5 * self.length[1]) / self.width[1]).floor().max(0.0) as usize).min(self.cells[1] - 1)
     }
 
+    /// When sampling starts at `now`: at once, or in Case I midway between two kicks. Between
+    /// kicks the moments fall by a fraction ζΔt and each kick restores them: a sawtooth whose
+    /// value midway is its mean over the interval (to second order in ζΔt). Sampled at the
+    /// kicks (where the driver cuts a run into stretches, and every `sample_interval` of two
+    /// kicks after), T was biased by ±ζΔt/2 and χ by (μ/χ − 1)ζΔt/2: +0.15% in χ at
+    /// α = α0 = 0.9, μ = 2, −0.7% at α = 0.7, μ = 4.
+    fn first_sample(&self) -> f64 {
+        match self.setup.kicks {
+            Some(kicks) => {
+                let midway = self.next_kick - 0.5 * kicks.interval;
+                if midway >= self.now {
+                    midway
+                } else {
+                    midway + kicks.interval
+                }
+            }
+            None => self.now,
+        }
+    }
+
     /// Process events up to time `end` (σ/√(T−/m) units); sample into `block` if given.
     pub fn advance_to(&mut self, end: f64, mut block: Option<&mut Block>) {
         let start = self.now;
         if block.is_none() {
             self.next_sample = f64::INFINITY;
         } else if self.next_sample == f64::INFINITY || self.next_sample < self.now {
-            self.next_sample = self.now;
+            self.next_sample = self.first_sample();
         }
         loop {
             let (i, t) = self.calendar.min();

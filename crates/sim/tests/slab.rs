@@ -313,14 +313,15 @@ fn md_agrees_with_dsmc_in_case_ii() {
 #[ignore = "validation: ~2 min in release"]
 fn md_agrees_with_dsmc_in_case_i() {
     // φ = 0.0071, α = α0 = 0.9, μ = 2: MD (no molecular chaos assumed) against DSMC of the
-    // Boltzmann equations; χ and Λ within 3 combined standard errors. With seeds 7, 1, 2, 3
-    // MD − DSMC was −0.0035, +0.0014, −0.0006, −0.0000 in χ (combined errors 0.0019-0.0035)
-    // and +0.004, −0.056, +0.035, −0.019 in Λ (combined errors 0.035-0.06): the 10% impurities
-    // (1000) shift neither beyond its error here.
+    // Boltzmann equations; χ and Λ within 3 combined standard errors. The impurities are 2%
+    // (200), as in Case II: at 10% they take a fifth of the noise's energy and hand it to the
+    // gas (q_y 8% lower), no longer tracers. With seeds 7, 1, 2, 3 MD − DSMC was −0.0011,
+    // −0.0017, −0.0079, +0.0028 in χ (combined errors 0.006-0.008) and +0.040, −0.012,
+    // +0.038, +0.052 in Λ (combined errors 0.06-0.14).
     let (md, dsmc) = md_and_dsmc(
         "I",
         "particles = 10000\nwarmup = 100\nsample = 400",
-        "[md]\nimpurities = 1000",
+        "[md]\nimpurities = 200",
     );
     assert_agree(&md, &dsmc, "chi", 0.0);
     assert_agree(&md, &dsmc, "lambda", 0.0);
