@@ -267,6 +267,34 @@ fn md_elastic_fourier_flow() {
     assert!(num(&o, "heat_flux") < 0.0, "heat flows from the hot top wall down");
 }
 
+/// Case I MD samples midway between kicks, where the sawtooth of the moments (they fall by
+/// ζΔt between kicks) takes its mean: sampling every kick gives the same χ as sampling at
+/// times unrelated to the kicks (the trajectory is the same; only when it is sampled
+/// differs). When samples fell on the kicks, this run gave χ = 2.5871 against 2.5622
+/// (+1.0%); midway, 2.5626 against 2.5622 (+0.02%): bounded at 0.3%.
+#[test]
+fn md_case_i_samples_are_not_locked_to_the_kicks() {
+    let chi = |interval: f64| {
+        let mut p = params(&input(
+            "I",
+            0.7,
+            0.7,
+            4.0,
+            15.0,
+            5.0,
+            "particles = 2000\nwarmup = 30\nsample = 60",
+            &format!("[md]\nimpurities = 200\nsample_interval = {interval}"),
+        ));
+        p.engine = granseg_core::Engine::Md;
+        num(&run(&p), "chi")
+    };
+    let (every_kick, unrelated) = (chi(0.1), chi(0.0173));
+    assert!(
+        (every_kick / unrelated - 1.0).abs() < 0.003,
+        "χ sampled every kick {every_kick}, at unrelated times {unrelated}"
+    );
+}
+
 #[test]
 #[ignore = "validation: ~2 min in release"]
 fn md_agrees_with_dsmc_in_case_ii() {
