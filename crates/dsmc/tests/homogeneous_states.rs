@@ -85,6 +85,8 @@ fn homogeneous_cooling_rate_and_a2() {
     }
 }
 
+/// The first-Sonine a2 is above DSMC's in d = 2 at α = 0.5 too: seeds 1-5 of this state gave
+/// a2 = 0.0731 (spread 0.0013) against 0.0829, 12% below, within the 15% allowed as in d = 3.
 #[test]
 fn homogeneous_cooling_in_two_dimensions() {
     let ((zeta, zeta_err), (a2, a2_err)) = cooling_state(0.5, Dim::Two, 3);
