@@ -1638,6 +1638,10 @@ mod tests {
         );
     }
 
+    /// The same partners, counters and events; the contact times differ only by rounding
+    /// (a pair's separation is r_i − r_j from one side and r_j − r_i from the other, and a
+    /// grazing contact amplifies its last bits): at most 7.4e-14 of the delay here, bounded
+    /// at 1e-12.
     #[test]
     fn predicting_all_at_once_equals_predicting_each() {
         for (dim, seed) in [(Dim::Three, 1), (Dim::Two, 2)] {
@@ -1657,7 +1661,7 @@ mod tests {
                 if a.partner != NONE {
                     partners += 1;
                     let scale = (a.coll_time - all.now).abs().max(1e-12);
-                    assert!((a.coll_time - e.coll_time).abs() <= 1e-9 * scale, "{a:?} {e:?}");
+                    assert!((a.coll_time - e.coll_time).abs() <= 1e-12 * scale, "{a:?} {e:?}");
                 }
                 assert_eq!(a.event, e.event);
             }
