@@ -153,17 +153,19 @@ pub fn write(fig: &Figure, stem: &Path) -> Result<()> {
     Ok(())
 }
 
-/// A tick label: at most 3 decimals (exponent form below 0.01), no trailing zeros, and "0"
+/// A tick label: at most 4 decimals (exponent form below 1e-4), no trailing zeros, and "0"
 /// (not "-0") for a tick at zero, which the axis's arithmetic may put at −1e-17.
 fn tick(v: f64) -> String {
+    let trim = |text: &str| text.trim_end_matches('0').trim_end_matches('.').to_string();
     if v.abs() < 1e-12 {
-        return "0".into();
+        "0".into()
+    } else if v.abs() < 1e-4 {
+        let text = format!("{v:.2e}");
+        let (mantissa, exponent) = text.split_once('e').expect("exponent form");
+        format!("{}e{exponent}", trim(mantissa))
+    } else {
+        trim(&format!("{v:.4}"))
     }
-    if v.abs() < 0.01 {
-        return format!("{v:.1e}");
-    }
-    let text = format!("{v:.3}");
-    text.trim_end_matches('0').trim_end_matches('.').into()
 }
 
 fn draw<DB: DrawingBackend>(
@@ -239,7 +241,7 @@ fn plot_on<'a, DB: DrawingBackend + 'a, X: Ranged<ValueType = f64> + ValueFormat
     }
     for (triangle, filled) in fig.marker_kinds() {
         let label = format!(
-            "{}, case {}",
+            "{}, Case {}",
             if triangle { "MD" } else { "DSMC" },
             if filled { "II" } else { "I" }
         );
@@ -345,6 +347,24 @@ mod tests {
             ..fig.clone()
         };
         assert!(matches!(falling.legend_corner(), SeriesLabelPosition::UpperRight));
+        // A line along the top (8 of its points in each upper corner) and one simulation point
+        // lower left, which weighs ten points of a line: the lower right is the emptiest.
+        let top = Figure {
+            lines: vec![Line {
+                points: (0..=20)
+                    .map(|i| (f64::from(i) / 20.0, 1.0))
+                    .chain([(0.5, 0.0)])
+                    .collect(),
+                ..fig.lines[0].clone()
+            }],
+            markers: vec![Marker {
+                x: 0.1,
+                y: 0.1,
+                ..fig.markers[0].clone()
+            }],
+            ..fig.clone()
+        };
+        assert!(matches!(top.legend_corner(), SeriesLabelPosition::LowerRight));
     }
 
     #[test]
@@ -354,6 +374,9 @@ mod tests {
         assert_eq!(tick(2.0), "2");
         assert_eq!(tick(-0.2), "-0.2");
         assert_eq!(tick(1.2e3), "1200");
-        assert_eq!(tick(2.5e-4), "2.5e-4");
+        assert_eq!(tick(0.0625), "0.0625");
+        assert_eq!(tick(-0.005), "-0.005");
+        assert_eq!(tick(5e-5), "5e-5");
+        assert_eq!(tick(2.5e-6), "2.5e-6");
     }
 }

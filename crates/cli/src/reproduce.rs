@@ -11,7 +11,6 @@ use granseg_sim::sweep::{self, SweepFile, SweepObserver, SweepOptions};
 use granseg_theory::{chi, lambda, marginal_mu, number_text, Case, Dim, MarginalScan, Mechanics};
 use plotters::style::RGBColor;
 use serde_json::Value;
-use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -52,6 +51,14 @@ struct Plan {
     base: &'static str,
     engines: &'static [&'static str],
 }
+
+/// The figures, as the report titles them, and the stem of their files.
+const FIGURES: [(&str, &str); 4] = [
+    ("Fig. 1", "fig1_chi"),
+    ("Fig. 2", "fig2_lambda_alpha"),
+    ("Fig. 3", "fig3_lambda_mu_omega"),
+    ("Fig. 4", "fig4_marginal"),
+];
 
 const FIG1_MU: [f64; 4] = [0.25, 0.5, 2.0, 4.0];
 const FIG2_MU: [f64; 2] = [0.5, 2.0];
@@ -227,7 +234,7 @@ fn marker(s: &Sim, x: f64, y: (f64, f64), color: RGBColor) -> Marker {
 fn theory_line(series: &str, color: RGBColor, case: Case, xs: &[f64], f: impl Fn(f64) -> Option<f64>) -> Line {
     Line {
         series: series.into(),
-        label: format!("{series}, case {case}"),
+        label: format!("{series}, Case {case}"),
         color,
         dashed: case == Case::I,
         points: xs.iter().map(|&x| (x, f(x).unwrap_or(f64::NAN))).collect(),
@@ -335,8 +342,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         figure4(&sims, &p, &mut rows),
     ];
     let setting = setting(&p, &sweep_points[0].params);
-    let stems = ["fig1_chi", "fig2_lambda_alpha", "fig3_lambda_mu_omega", "fig4_marginal"];
-    for ((fig, data), stem) in figures.iter().zip(stems) {
+    for ((fig, data), (_, stem)) in figures.iter().zip(FIGURES) {
         plot::write(fig, &out.join(stem))?;
         write_figure_csv(&out.join(format!("{stem}.csv")), level, &setting, fig, data)?;
     }
@@ -348,15 +354,13 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         .flatten()
         .filter_map(|s| s["wall_seconds"].as_f64())
         .sum();
-    write_report(
-        out,
-        level,
-        &setting,
-        &rows,
-        &stems,
-        &report.failures,
-        (compute, seconds),
-    )?;
+    let input = ReportInput {
+        setting: &setting,
+        sims: &sims,
+        failures: &report.failures,
+        seconds: (compute, seconds),
+    };
+    write_report(out, level, &input, &rows)?;
     let values = distinct(&rows);
     println!(
         "reproduce ({level:?}): {} of {} points, {} of {} values agree with the theory within 2 error bars; {:.0} s; wrote {}/REPORT.md",
@@ -602,7 +606,7 @@ fn figure4(sims: &[Sim], p: &Plan, rows: &mut Vec<Row>) -> (Figure, Data) {
     let fig = Figure {
         title: "Fig. 4: marginal segregation curve Λ = 0, α = 0.9, α0 = 0.7".into(),
         x_label: "ω".into(),
-        y_label: "μ".into(),
+        y_label: "μ_c".into(),
         x_log: false,
         lines,
         markers,
@@ -688,11 +692,15 @@ fn setting(p: &Plan, first: &granseg_core::Parameters) -> Setting {
         first.t_ratio, first.h, first.particles, first.warmup, first.sample, first.replicas
     );
     let list = |v: &[f64]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(", ");
+    // Fig. 3 shows every simulated α = α0 = 0.9, ω = 1 point, Fig. 1's mass ratios among them.
+    let mut fig3_mu: Vec<f64> = FIG1_MU.iter().chain(&p.fig3_mu).copied().collect();
+    fig3_mu.sort_by(f64::total_cmp);
+    fig3_mu.dedup();
     let mut coverage = format!(
         "Simulated: α = α0 in {{{}}} (Figs. 1-2); μ in {{{}}} at ω = 1 and ω in {{{}}} at μ = 1 (Fig. 3); \
          ω in {{{}}} (Fig. 4)",
         list(&p.alphas),
-        list(&p.fig3_mu),
+        list(&fig3_mu),
         list(&p.fig3_omega),
         list(&p.fig4_omega)
     );
@@ -723,17 +731,19 @@ fn distinct(rows: &[Row]) -> Vec<&Row> {
 }
 
 /// The report's opening paragraphs (the same in REPORT.md and REPORT.html).
-fn report_intro(setting: &Setting, rows: &[Row], seconds: (f64, f64)) -> Vec<String> {
+fn report_intro(setting: &Setting, rows: &[Row], sims: &[Sim], seconds: (f64, f64)) -> Vec<String> {
     let unique = distinct(rows);
     let agree = unique.iter().filter(|r| r.agrees()).count();
-    let mut uneven: Vec<String> = Vec::new();
-    for r in &unique {
-        let ((a, a0, mu, omega), case, engine) = &r.point;
-        let text = format!("case {case} {engine} at α = {a}, α0 = {a0}, μ = {mu}, ω = {omega}");
-        if r.heat_flux_spread > 0.1 && !uneven.contains(&text) {
-            uneven.push(text);
-        }
-    }
+    // Every simulated point, also those behind a derived value (Fig. 4's μ_c).
+    let name = |s: &Sim| {
+        let (a, a0, mu, omega) = s.mech;
+        format!(
+            "Case {} {} at α = {a}, α0 = {a0}, μ = {mu}, ω = {omega}",
+            s.case, s.engine
+        )
+    };
+    let uneven: Vec<String> = sims.iter().filter(|s| s.heat_flux_spread > 0.1).map(name).collect();
+    let unknown = sims.iter().filter(|s| !s.heat_flux_spread.is_finite()).count();
     let mut intro = vec![
         format!(
             "granseg {}. {}. {}.",
@@ -752,14 +762,19 @@ fn report_intro(setting: &Setting, rows: &[Row], seconds: (f64, f64)) -> Vec<Str
             unique.len()
         ),
     ];
-    let mut flux = "q_y spread: the relative spread of the heat flux across the bulk, which the theory \
-                    assumes uniform"
-        .to_string();
-    if uneven.is_empty() {
-        flux += "; it is below 10% at every point.";
-    } else {
-        flux += &format!("; above 10% at {} point(s): {}.", uneven.len(), uneven.join("; "));
+    let mut flux = format!(
+        "q_y spread: the rms spread of the heat flux over the bulk bins relative to its mean, which the \
+         theory assumes uniform; above 10% at {} of the {} points",
+        uneven.len(),
+        sims.len()
+    );
+    if !uneven.is_empty() {
+        flux += &format!(" ({})", uneven.join("; "));
     }
+    if unknown > 0 {
+        flux += &format!("; not measured at {unknown}");
+    }
+    flux += ".";
     intro.push(flux);
     intro.push(format!(
         "Run time: the points' runs add up to {:.0} s (several run at once); the last invocation of \
@@ -769,20 +784,23 @@ fn report_intro(setting: &Setting, rows: &[Row], seconds: (f64, f64)) -> Vec<Str
     intro
 }
 
-fn write_report(
-    out: &Path,
-    level: Level,
-    setting: &Setting,
-    rows: &[Row],
-    stems: &[&str],
-    failures: &[String],
+/// The report's inputs beside the rows: what was simulated, every simulated point, the
+/// failed points and the run times (the points' sum, this invocation).
+struct ReportInput<'a> {
+    setting: &'a Setting,
+    sims: &'a [Sim],
+    failures: &'a [String],
     seconds: (f64, f64),
-) -> Result<()> {
-    let intro = report_intro(setting, rows, seconds);
-    let mut by_figure: BTreeMap<&str, Vec<&Row>> = BTreeMap::new();
-    for r in rows {
-        by_figure.entry(r.figure).or_default().push(r);
-    }
+}
+
+fn write_report(out: &Path, level: Level, input: &ReportInput, rows: &[Row]) -> Result<()> {
+    let intro = report_intro(input.setting, rows, input.sims, input.seconds);
+    let failures = input.failures;
+    // Every figure, in order, with its image, even one without simulated values.
+    let by_figure: Vec<(&str, &str, Vec<&Row>)> = FIGURES
+        .iter()
+        .map(|&(fig, stem)| (fig, stem, rows.iter().filter(|r| r.figure == fig).collect()))
+        .collect();
     let cells = |r: &Row| {
         let spread = if r.heat_flux_spread.is_finite() {
             format!("{:.3}", r.heat_flux_spread)
@@ -820,8 +838,8 @@ fn write_report(
     for f in failures {
         let _ = writeln!(md, "- failed: {f}");
     }
-    for (i, (fig, rs)) in by_figure.iter().enumerate() {
-        let _ = writeln!(md, "## {fig}\n\n![{fig}]({}.png)\n", stems.get(i).unwrap_or(&""));
+    for (fig, stem, rs) in &by_figure {
+        let _ = writeln!(md, "## {fig}\n\n![{fig}]({stem}.png)\n");
         let _ = writeln!(md, "| {} |", HEADER.join(" | "));
         let _ = writeln!(md, "|{}", "---|".repeat(HEADER.len()));
         for r in rs {
@@ -840,8 +858,8 @@ fn write_report(
     for f in failures {
         let _ = writeln!(html, "<p>failed: {}</p>", escape(f));
     }
-    for (i, (fig, rs)) in by_figure.iter().enumerate() {
-        let bytes = std::fs::read(out.join(format!("{}.png", stems.get(i).unwrap_or(&"")))).unwrap_or_default();
+    for (fig, stem, rs) in &by_figure {
+        let bytes = std::fs::read(out.join(format!("{stem}.png"))).unwrap_or_default();
         let _ = writeln!(
             html,
             "<h2>{fig}</h2><img alt=\"{fig}\" src=\"data:image/png;base64,{}\">",

@@ -11,6 +11,10 @@ fn smoke_reproduction_writes_every_file() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        !String::from_utf8_lossy(&o.stderr).contains("warning"),
+        "a fresh folder: no warning"
+    );
     for stem in ["fig1_chi", "fig2_lambda_alpha", "fig3_lambda_mu_omega", "fig4_marginal"] {
         for ext in ["svg", "png", "csv"] {
             let path = dir.join(format!("{stem}.{ext}"));
@@ -54,8 +58,14 @@ fn smoke_reproduction_writes_every_file() {
     assert!(dir.join("sweep").join("results.csv").exists());
     // The legend names the symbols.
     let svg = std::fs::read_to_string(dir.join("fig2_lambda_alpha.svg")).unwrap();
-    assert!(svg.contains("DSMC, case II"));
-    // Another level's reproduction in the folder (here: its sweep.toml) is a warning.
+    assert!(svg.contains("DSMC, Case II"));
+    // The same reproduction again: no warning; another level's in the folder (here: its
+    // sweep.toml) is one.
+    let same = Command::new(env!("CARGO_BIN_EXE_granseg"))
+        .args(["reproduce", "--smoke", "--out", dir.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(!String::from_utf8_lossy(&same.stderr).contains("warning"));
     std::fs::write(dir.join("sweep.toml"), "# a --full sweep\n").unwrap();
     let again = Command::new(env!("CARGO_BIN_EXE_granseg"))
         .args(["reproduce", "--smoke", "--out", dir.to_str().unwrap()])

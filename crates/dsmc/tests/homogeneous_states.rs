@@ -109,8 +109,7 @@ fn white_noise_steady_state_temperature_ratio_and_a2() {
     // Equal noise variance for both species, the energy injected into the gas equal to what
     // it lost in that step. χ from eq. (3.3) is a Maxwellian approximation (the gas's a2 is
     // −0.012 in the first Sonine approximation here): this test with seeds 1-7 measured χ
-    // 0.24-0.45% below it (mean 0.33%, spread 0.08%), as the slab runs of the same α and μ
-    // (0.32%, crates/sim/tests/slab.rs); the tolerance adds 0.6% to 3σ.
+    // 0.24-0.45% below it (mean 0.33%, spread 0.08%); the tolerance adds 0.6% to 3σ.
     let (alpha, mu) = (0.9, 2.0);
     let m = Mechanics::new(alpha, alpha, mu, 1.0, Dim::Three).unwrap();
     let mut cell = HomogeneousBox::new(m, 10_000, 10_000, 0.02, 4);

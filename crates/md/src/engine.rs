@@ -462,7 +462,7 @@ impl Md {
             tc_collisions: 0,
             events: 0,
             virial: 0.0,
-            next_sample: 0.0,
+            next_sample: f64::INFINITY,
             next_kick: setup.kicks.map_or(f64::INFINITY, |k| k.interval),
             kick_loss: vec![0.0; cells[1]],
             kick_count: vec![0.0; cells[1]],
@@ -1021,8 +1021,10 @@ impl Md {
     /// kicks the moments fall by a fraction ζΔt and each kick restores them: a sawtooth whose
     /// value midway is its mean over the interval (to second order in ζΔt). Sampled at the
     /// kicks (where the driver cuts a run into stretches, and every `sample_interval` of two
-    /// kicks after), T was biased by ±ζΔt/2 and χ by (μ/χ − 1)ζΔt/2: +0.15% in χ at
-    /// α = α0 = 0.9, μ = 2, −0.7% at α = 0.7, μ = 4.
+    /// kicks after), T was biased by ±ζΔt/2 and χ by ±(μ/χ − 1)ζΔt/2, + just after a kick and
+    /// − just before one (which of the two depended on the rounding of the sampling times):
+    /// +0.15% in χ at α = α0 = 0.9, μ = 2, −0.7% at α = 0.7, μ = 4, and +1.0% there sampling
+    /// every kick.
     fn first_sample(&self) -> f64 {
         match self.setup.kicks {
             Some(kicks) => {

@@ -121,11 +121,16 @@ fn values(key: &str, v: &toml::Value) -> Result<Vec<toml::Value>, SweepError> {
     }
 }
 
-/// For a text value that the input could not take as a number: how a range and a list are
-/// written (a text that is not "start:end:count" is a single value, such as "0.8-0.9").
-fn range_hint(set: &[(String, toml::Value)], message: &str) -> &'static str {
-    let text_given = set.iter().any(|(_, v)| v.is_str());
-    if text_given && message.contains("invalid type: string") {
+/// For a text value of `sweep.vary` that the input could not take as a number: how a range
+/// and a list are written (a text that is not "start:end:count" is a single value, such as
+/// "0.8-0.9"). Only for `vary`: `points` takes values as they are.
+fn range_hint(vary: &BTreeMap<String, toml::Value>, set: &[(String, toml::Value)], message: &str) -> &'static str {
+    let refused = set
+        .iter()
+        .filter(|(key, _)| vary.contains_key(key))
+        .filter_map(|(_, v)| v.as_str())
+        .any(|text| message.contains(&format!("invalid type: string \"{text}\"")));
+    if refused {
         " (in sweep.vary a range is written \"start:end:count\", such as \"0.5:4:8\", and a list as [0.5, 1.0, 2.0])"
     } else {
         ""
@@ -246,7 +251,7 @@ impl SweepFile {
                         SweepError(format!(
                             "point [{label}]: {}{}",
                             e.message,
-                            range_hint(&set, &e.message)
+                            range_hint(&self.sweep.vary, &set, &e.message)
                         ))
                     })?;
                     let params = Parameters::new(&config).map_err(|e| SweepError(format!("point [{label}]: {e}")))?;
@@ -664,5 +669,13 @@ sample = 2
             .points()
             .unwrap_err();
         assert!(!e.0.contains("start:end:count"), "{e}");
+        // Nor is a text among explicit points, which are taken as they are.
+        let explicit = FILE.replace(
+            "[sweep.vary]\n\"impurity.mu\" = [0.5, 2.0]\n\"gas.alpha\" = \"0.8:0.9:2\"",
+            "points = [{ \"impurity.mu\" = \"0.5:4:8\" }]",
+        );
+        let e = SweepFile::from_toml(&explicit).unwrap().points().unwrap_err();
+        assert!(e.0.contains("invalid type: string \"0.5:4:8\""), "{e}");
+        assert!(!e.0.contains("in sweep.vary"), "{e}");
     }
 }

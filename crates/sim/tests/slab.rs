@@ -270,11 +270,13 @@ fn md_elastic_fourier_flow() {
 /// Case I MD samples midway between kicks, where the sawtooth of the moments (they fall by
 /// ζΔt between kicks) takes its mean: sampling every kick gives the same χ as sampling at
 /// times unrelated to the kicks (the trajectory is the same; only when it is sampled
-/// differs). When samples fell on the kicks, this run gave χ = 2.5871 against 2.5622
-/// (+1.0%); midway, 2.5626 against 2.5622 (+0.02%): bounded at 0.3%.
+/// differs), also without a warmup, where sampling starts with the run. When samples fell on
+/// the kicks, this run gave χ = 2.5871 against 2.5622 (+1.0%; +0.75% without a warmup);
+/// midway, 2.5626 against 2.5622 (+0.02%). Sampling schedules of one trajectory differ by up
+/// to ~0.2% in runs of this length (which moments of the noise they see): bounded at 0.3%.
 #[test]
 fn md_case_i_samples_are_not_locked_to_the_kicks() {
-    let chi = |interval: f64| {
+    let chi = |warmup: f64, interval: f64| {
         let mut p = params(&input(
             "I",
             0.7,
@@ -282,17 +284,19 @@ fn md_case_i_samples_are_not_locked_to_the_kicks() {
             4.0,
             15.0,
             5.0,
-            "particles = 2000\nwarmup = 30\nsample = 60",
+            &format!("particles = 2000\nwarmup = {warmup}\nsample = 60"),
             &format!("[md]\nimpurities = 200\nsample_interval = {interval}"),
         ));
         p.engine = granseg_core::Engine::Md;
         num(&run(&p), "chi")
     };
-    let (every_kick, unrelated) = (chi(0.1), chi(0.0173));
-    assert!(
-        (every_kick / unrelated - 1.0).abs() < 0.003,
-        "χ sampled every kick {every_kick}, at unrelated times {unrelated}"
-    );
+    for warmup in [30.0, 0.0] {
+        let (every_kick, unrelated) = (chi(warmup, 0.1), chi(warmup, 0.0173));
+        assert!(
+            (every_kick / unrelated - 1.0).abs() < 0.003,
+            "warmup {warmup}: χ sampled every kick {every_kick}, at unrelated times {unrelated}"
+        );
+    }
 }
 
 #[test]
@@ -305,10 +309,11 @@ fn md_agrees_with_dsmc_in_case_ii() {
     // and cooling). The warmup is twice Case I's: the shear flow builds up from rest across
     // the slab (with 150 collisions per particle the MD bulk was still heating up when the
     // calibration ended). Bounds from this pair of runs with seeds 7, 1, 2, 3:
-    // - The calibration stops once |H − C| is below twice the error of a round (2-4% of C), so
-    //   the MD runs end 0.015 off balance on average (spread 0.021, largest 0.039): bounded at
-    //   0.06, which a calibration that does not work (0.5 off, `unbalanced_case_ii_walls...`)
-    //   does not meet.
+    // - The calibration stops when a round measures |H − C| below 0.5% of C and twice its
+    //   error, but a round is short (its error 1-3% of C), so the sampled balance is off by
+    //   what the last round could not see: 0.015 on average (spread 0.021, largest 0.039) in
+    //   the MD runs. Bounded at 0.06, which a calibration that does not work (0.5 off,
+    //   `unbalanced_case_ii_walls_are_a_warning`) does not meet.
     // - a* follows that imbalance δ (the viscous heating grows as a*², so a*/√(1 + δ) is the
     //   shear rate at balance). At balance MD's a* is 1.55% above DSMC's (spread 0.34%; MD is
     //   not at zero density, g(σ) − 1 ≈ 0.018 at φ = 0.0071): bounded at 3%.
