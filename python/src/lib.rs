@@ -59,6 +59,12 @@ fn dim_of(dim: i64) -> PyResult<Dim> {
     Dim::new(u32::try_from(dim).unwrap_or(u32::MAX)).map_err(|e| given(e, "dim", dim))
 }
 
+/// The log-spaced mass ratios a marginal-curve call scans (`points` as for `dim_of`).
+fn marginal_scan(mu_min: f64, mu_max: f64, points: i64) -> PyResult<MarginalScan> {
+    MarginalScan::new(mu_min, mu_max, usize::try_from(points).unwrap_or(usize::MAX))
+        .map_err(|e| given(e, "points", points))
+}
+
 /// The mechanics of every point, validated (ValueError naming the first bad parameter).
 fn mechanics(a: &[f64], a0: &[f64], mu: &[f64], om: &[f64], dim: Dim) -> PyResult<Vec<Mechanics>> {
     let n = a.len();
@@ -227,8 +233,7 @@ fn marginal_mu_primary<'py>(
     let ones = vec![1.0; o.len()];
     let ms = mechanics(a, a0, &ones, o, dim_of(dim)?)?;
     let case = case_of(case)?;
-    let scan = MarginalScan::new(mu_min, mu_max, usize::try_from(points).unwrap_or(usize::MAX))
-        .map_err(|e| given(e, "points", points))?;
+    let scan = marginal_scan(mu_min, mu_max, points)?;
     let out = interruptible(py, &ms, scan.points, |m| {
         Ok(marginal_mu(m, case, &scan)?.first().copied().unwrap_or(f64::NAN))
     })?;
@@ -256,8 +261,7 @@ fn marginal_mu_roots<'py>(
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let m = Mechanics::new(alpha, alpha0, 1.0, omega, dim_of(dim)?).map_err(value_error)?;
     let case = case_of(case)?;
-    let scan = MarginalScan::new(mu_min, mu_max, usize::try_from(points).unwrap_or(usize::MAX))
-        .map_err(|e| given(e, "points", points))?;
+    let scan = marginal_scan(mu_min, mu_max, points)?;
     let roots = interruptible(py, &[m], scan.points, |m| marginal_mu(m, case, &scan))?;
     let roots = roots
         .into_iter()

@@ -574,6 +574,11 @@ warmup = 1
 sample = 2
 "#;
 
+    /// Why the points of a sweep file (valid TOML) are refused.
+    fn points_error(text: &str) -> SweepError {
+        SweepFile::from_toml(text).unwrap().points().unwrap_err()
+    }
+
     #[test]
     fn product_of_cases_and_values_with_stable_seeds() {
         let s = SweepFile::from_toml(FILE).unwrap();
@@ -616,20 +621,11 @@ sample = 2
 
     #[test]
     fn twice_the_same_point_and_too_many_points_are_refused() {
-        let e = SweepFile::from_toml(&FILE.replace("[0.5, 2.0]", "[0.5, 0.5]"))
-            .unwrap()
-            .points()
-            .unwrap_err();
+        let e = points_error(&FILE.replace("[0.5, 2.0]", "[0.5, 0.5]"));
         assert!(e.0.contains("impurity.mu = 0.5] is given twice"), "{e}");
-        let e = SweepFile::from_toml(&FILE.replace("[0.5, 2.0]", "\"1:2:100000000\""))
-            .unwrap()
-            .points()
-            .unwrap_err();
+        let e = points_error(&FILE.replace("[0.5, 2.0]", "\"1:2:100000000\""));
         assert!(e.0.contains("count in [1, 100000]"), "{e}");
-        let e = SweepFile::from_toml(&FILE.replace("[0.5, 2.0]", "\"1:2:1000\"\n\"impurity.omega\" = \"0.5:1:1000\""))
-            .unwrap()
-            .points()
-            .unwrap_err();
+        let e = points_error(&FILE.replace("[0.5, 2.0]", "\"1:2:1000\"\n\"impurity.omega\" = \"0.5:1:1000\""));
         assert!(
             e.0.contains("product of 2 x 1000 x 1000 values is above the 100000"),
             "{e}"
@@ -638,15 +634,9 @@ sample = 2
 
     #[test]
     fn bad_keys_and_values_name_the_key() {
-        let e = SweepFile::from_toml(&FILE.replace("\"impurity.mu\"", "\"impurity.mass\""))
-            .unwrap()
-            .points()
-            .unwrap_err();
+        let e = points_error(&FILE.replace("\"impurity.mu\"", "\"impurity.mass\""));
         assert!(e.0.contains("unknown field `mass`"), "{e}");
-        let e = SweepFile::from_toml(&FILE.replace("[0.5, 2.0]", "[0.5, -2.0]"))
-            .unwrap()
-            .points()
-            .unwrap_err();
+        let e = points_error(&FILE.replace("[0.5, 2.0]", "[0.5, -2.0]"));
         assert!(e.0.contains("impurity.mu = -2 is outside the allowed range"), "{e}");
         let e = SweepFile::from_toml(&FILE.replace("seed = 5", "seed = 5\nbogus = 1")).unwrap_err();
         assert!(e.0.contains("unknown field `bogus`"), "{e}");
@@ -654,27 +644,21 @@ sample = 2
 
     #[test]
     fn a_text_that_is_not_a_range_says_how_ranges_are_written() {
-        let e = SweepFile::from_toml(&FILE.replace("[0.5, 2.0]", "\"0.8-0.9\""))
-            .unwrap()
-            .points()
-            .unwrap_err();
+        let e = points_error(&FILE.replace("[0.5, 2.0]", "\"0.8-0.9\""));
         assert!(
             e.0.contains("impurity.mu = 0.8-0.9]: invalid type: string \"0.8-0.9\""),
             "{e}"
         );
         assert!(e.0.contains("a range is written \"start:end:count\""), "{e}");
         // A number out of range is not a matter of writing.
-        let e = SweepFile::from_toml(&FILE.replace("[0.5, 2.0]", "[0.5, -2.0]"))
-            .unwrap()
-            .points()
-            .unwrap_err();
+        let e = points_error(&FILE.replace("[0.5, 2.0]", "[0.5, -2.0]"));
         assert!(!e.0.contains("start:end:count"), "{e}");
         // Nor is a text among explicit points, which are taken as they are.
         let explicit = FILE.replace(
             "[sweep.vary]\n\"impurity.mu\" = [0.5, 2.0]\n\"gas.alpha\" = \"0.8:0.9:2\"",
             "points = [{ \"impurity.mu\" = \"0.5:4:8\" }]",
         );
-        let e = SweepFile::from_toml(&explicit).unwrap().points().unwrap_err();
+        let e = points_error(&explicit);
         assert!(e.0.contains("invalid type: string \"0.5:4:8\""), "{e}");
         assert!(!e.0.contains("in sweep.vary"), "{e}");
     }
