@@ -73,8 +73,10 @@ impl Figure {
     /// The axis ranges: the data with a margin of 5% (of the decades on a log axis).
     fn ranges(&self) -> ((f64, f64), (f64, f64)) {
         let span = |v: Vec<f64>| {
-            let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
-            let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            // Finite values only (a point at x = 0 has no place on a log axis).
+            let finite = || v.iter().copied().filter(|x| x.is_finite());
+            let lo = finite().fold(f64::INFINITY, f64::min);
+            let hi = finite().fold(f64::NEG_INFINITY, f64::max);
             let pad = 0.05 * (hi - lo).max(1e-9);
             (lo - pad, hi + pad)
         };
@@ -83,7 +85,6 @@ impl Figure {
             .points()
             .map(|p| p.1)
             .chain(self.markers.iter().flat_map(|m| [m.y - m.err, m.y + m.err]))
-            .filter(|y| y.is_finite())
             .collect();
         let x = if self.x_log {
             let (lo, hi) = span(xs.iter().map(|x| x.log10()).collect());
@@ -133,7 +134,7 @@ impl Figure {
         best.0.clone()
     }
 
-    /// The kinds of simulation point shown, for the legend: (engine, Case II?).
+    /// The kinds of simulation point shown, for the legend: (MD?, Case II?).
     fn marker_kinds(&self) -> Vec<(bool, bool)> {
         let mut kinds: Vec<(bool, bool)> = self.markers.iter().map(|m| (m.triangle, m.filled)).collect();
         kinds.sort();
