@@ -273,6 +273,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     let file = SweepFile::from_toml(&text).map_err(|e| anyhow::anyhow!("internal sweep: {e}"))?;
     let sweep_points = file.points().map_err(|e| anyhow::anyhow!("internal sweep: {e}"))?;
     let out = &args.out;
+    sweep::refuse_other_versions(&sweep_points, &out.join("sweep")).map_err(|e| crate::UsageError(e.0))?;
     crate::output::create_out(out)?;
     let earlier = std::fs::read_to_string(out.join("sweep.toml")).ok();
     if earlier.is_some_and(|t| t != text) {
@@ -299,7 +300,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         },
         &Log { stop: Stop::install()? },
     )
-    .map_err(|e| anyhow::anyhow!("{e}"))?;
+    .map_err(crate::sweep_cmd::execute_error)?;
     if report.stopped > 0 {
         return Err(crate::Interrupted(format!(
             "interrupted: {} of {} simulation points stopped or not started; the points in flight keep \

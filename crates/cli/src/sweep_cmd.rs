@@ -25,6 +25,7 @@ A sweep file holds a [sweep] table and a [base] table; [base] is a whole `granse
 Every point is checked before anything runs. Each finished point is written atomically to
 DIR/points/<id>/ (profiles.csv, summary.json); rerunning the same sweep skips them, so an
 interrupted sweep loses only the points in flight. DIR/results.csv merges every finished point.
+A DIR with points finished by another granseg version is refused: one table, one version.
 `--shard I/N` runs only the points with index = I (mod N), for a batch scheduler's job array.";
 
 #[derive(Debug, Args)]
@@ -118,6 +119,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
             eprintln!("{warning} (in the sweep's points)");
         }
     }
+    sweep::refuse_other_versions(&points, &args.out).map_err(|e| UsageError(e.0))?;
     crate::output::create_out(&args.out)?;
     if ranks.rank == 0 {
         crate::output::write_atomically(&args.out.join("sweep.toml"), |w| w.write_all(text.as_bytes()))?;
@@ -131,7 +133,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         },
         skip_merge: ranks.size > 1,
     };
-    let mut report = sweep::execute(&points, &args.out, options, &reporter).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let mut report = sweep::execute(&points, &args.out, options, &reporter).map_err(execute_error)?;
     if let Some(bar) = &reporter.bar {
         bar.finish_and_clear();
     }
@@ -225,6 +227,15 @@ impl Ranks {
 }
 
 /// `--jobs`, if given, in [1, MOST_JOBS].
+/// An error of `sweep::execute`: a folder it refuses (another version's points) is a usage
+/// error (exit code 2), anything else a failure.
+pub fn execute_error(e: Box<dyn std::error::Error + Send + Sync>) -> anyhow::Error {
+    match e.downcast::<sweep::SweepError>() {
+        Ok(refused) => UsageError(refused.0).into(),
+        Err(e) => anyhow::anyhow!("{e}"),
+    }
+}
+
 pub fn check_jobs(jobs: Option<usize>) -> Result<(), UsageError> {
     match jobs {
         Some(j) if !(1..=sweep::MOST_JOBS).contains(&j) => Err(UsageError(format!(

@@ -1,5 +1,5 @@
 //! `granseg sweep`: parallel equals serial, an interrupted sweep resumes to the same numbers,
-//! bad sweep files are refused before anything starts.
+//! bad sweep files and folders of another version's points are refused before anything starts.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -96,6 +96,52 @@ fn parallel_serial_and_resumed_sweeps_agree() {
     for p in before {
         assert!(p.join("summary.json").exists(), "finished points are kept");
     }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_folder_with_another_versions_points_is_refused() {
+    let dir = scratch("version");
+    let input = dir.join("sweep.toml");
+    std::fs::write(&input, SWEEP).unwrap();
+    let out = dir.join("out");
+    sweep(&input, &out, &["--shard", "0/2"]);
+    let done = results(&out);
+    // One finished point as an older granseg would have left it.
+    let points: Vec<PathBuf> = std::fs::read_dir(out.join("points"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.join("summary.json").exists())
+        .collect();
+    assert_eq!(points.len(), 2);
+    let path = points[0].join("summary.json");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut summary: serde_json::Value = serde_json::from_str(&text).unwrap();
+    summary["granseg_version"] = "0.0.9".into();
+    std::fs::write(&path, summary.to_string()).unwrap();
+    std::fs::remove_file(out.join("sweep.toml")).unwrap();
+    let o = granseg(&["sweep", input.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    let ours = env!("CARGO_PKG_VERSION");
+    assert!(
+        err.contains("1 finished point(s) computed by granseg 0.0.9")
+            && err.contains(&format!("not by this granseg {ours}")),
+        "{err}"
+    );
+    assert!(
+        err.contains("give another output folder") && !err.contains("panicked"),
+        "{err}"
+    );
+    assert_eq!(err.lines().count(), 1, "{err}");
+    // Nothing ran or was written: the other shard's points are still missing, results.csv is
+    // as it was, no sweep.toml.
+    assert_eq!(results(&out), done);
+    assert!(!out.join("sweep.toml").exists());
+    // With the point as this version wrote it, the sweep goes on.
+    std::fs::write(&path, text).unwrap();
+    sweep(&input, &out, &[]);
+    assert_eq!(results(&out).len(), 1 + 4);
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

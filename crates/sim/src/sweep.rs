@@ -366,6 +366,41 @@ fn run_point(
     Ok(PointEnd::Done)
 }
 
+/// The finished points in `dir` that another granseg version computed: (label, that
+/// version). A sweep does not mix them with its own points, since an engine's numbers can
+/// change from one version to the next (MD Case I's chi did in 0.2.0, when its sampling
+/// stopped falling on the kicks).
+pub fn other_version_points(points: &[Point], dir: &Path) -> Vec<(String, String)> {
+    let ours = env!("CARGO_PKG_VERSION");
+    points
+        .iter()
+        .filter_map(|p| {
+            let summary = finished(p, dir)?;
+            let version = summary["granseg_version"].as_str().unwrap_or("(unknown)");
+            (version != ours).then(|| (p.label.clone(), version.to_string()))
+        })
+        .collect()
+}
+
+/// `Err` if `dir` holds finished points of another granseg version (`other_version_points`):
+/// what they are, and the two ways on. `execute` checks it first; a caller that writes into
+/// `dir` before calling `execute` checks it before that.
+pub fn refuse_other_versions(points: &[Point], dir: &Path) -> Result<(), SweepError> {
+    let stale = other_version_points(points, dir);
+    let Some((label, version)) = stale.first() else {
+        return Ok(());
+    };
+    Err(SweepError(format!(
+        "{} holds {} finished point(s) computed by granseg {version}, not by this granseg {} \
+         (the first: [{label}]); a sweep does not mix two versions' numbers: give another output \
+         folder, or remove {} to run them again",
+        dir.display(),
+        stale.len(),
+        env!("CARGO_PKG_VERSION"),
+        dir.join("points").display()
+    )))
+}
+
 fn finished(point: &Point, dir: &Path) -> Option<serde_json::Value> {
     let text = std::fs::read_to_string(dir.join("points").join(&point.id).join("summary.json")).ok()?;
     serde_json::from_str(&text).ok()
@@ -387,7 +422,9 @@ pub struct SweepReport {
 /// Run every point of `points` (of this shard) that has no finished folder in `dir`, in
 /// parallel, then write `dir/results.csv` from every finished point. A point that fails is
 /// reported and does not stop the others; a stop (`SweepObserver::cancelled`) ends the points
-/// in flight at their next stretch, with their checkpoints, and starts no more.
+/// in flight at their next stretch, with their checkpoints, and starts no more. A `dir` that
+/// holds finished points of another granseg version is refused (a `SweepError`) before
+/// anything runs.
 pub fn execute(
     points: &[Point],
     dir: &Path,
@@ -396,6 +433,7 @@ pub fn execute(
 ) -> Result<SweepReport, Box<dyn std::error::Error + Send + Sync>> {
     use rayon::prelude::*;
     use std::sync::atomic::{AtomicUsize, Ordering};
+    refuse_other_versions(points, dir)?;
     std::fs::create_dir_all(dir.join("points"))?;
     let mine: Vec<usize> = (0..points.len())
         .filter(|i| options.shard.is_none_or(|(k, n)| i % n == k))
