@@ -195,6 +195,14 @@ class Result:
     theory = property(lambda self: self.summary["theory"], doc="The theory's chi and lambda for this case (or None).")
     heat_flux_spread = property(lambda self: self.summary["heat_flux_spread"], doc="Relative spread of q_y in the bulk.")
     pyy_spread = property(lambda self: self.summary["pyy_spread"], doc="Relative spread of P_yy in the bulk.")
+    heat_flux_spread_noise = property(
+        lambda self: self.summary["heat_flux_spread_noise"],
+        doc="The spread of q_y that the run's noise alone would give (a flat q_y's expected spread).",
+    )
+    pyy_spread_noise = property(
+        lambda self: self.summary["pyy_spread_noise"],
+        doc="The spread of P_yy that the run's noise alone would give.",
+    )
 
     def dataframe(self):
         """The profiles as a pandas DataFrame (pandas must be installed)."""

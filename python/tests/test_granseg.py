@@ -128,6 +128,8 @@ omega = 1.0\n[geometry]\nh = 10.0\nt_ratio = 3.0\n[run]\nparticles = 2000\nwarmu
     for key in ["chi", "chi_err", "lambda", "lambda_err", "collisions", "heat_flux"]:
         assert result.summary[key] == summary[key], key
     assert result.chi == summary["chi"] and result.lambda_ == summary["lambda"]
+    assert result.heat_flux_spread_noise == summary["heat_flux_spread_noise"] > 0
+    assert result.pyy_spread_noise == summary["pyy_spread_noise"] > 0
     assert result.profiles["T"].shape == result.profiles["n0"].shape == (40,)
     # The same from the TOML file and from keyword arguments with dotted keys: a dotted key
     # replaces its one setting (the others kept), and the run follows it.

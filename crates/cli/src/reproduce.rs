@@ -80,7 +80,10 @@ fn plan(level: Level) -> Plan {
             fig3_mu: vec![0.5, 2.0, 4.0],
             fig3_omega: vec![0.5, 2.0],
             fig4_omega: vec![1.0],
-            base: "particles = 20000\nwarmup = 200\nsample = 500\nreplicas = 1\n",
+            // A warmup of 300: with 200 the Case II wall-speed calibration had not balanced
+            // heating and cooling at α = 0.6 (−3.8% ± 0.5% at μ = 2), and q_y varied across
+            // the bulk by 21-29%; with 300 it balances (0.02% ± 0.4%, q_y flat within its noise).
+            base: "particles = 20000\nwarmup = 300\nsample = 500\nreplicas = 1\n",
             engines: &["dsmc"],
         },
         Level::Full => Plan {
@@ -161,8 +164,20 @@ struct Sim {
     engine: String,
     chi: (f64, f64),
     lambda: (f64, f64),
-    /// Relative spread of q_y over the bulk (NaN for a derived value such as μ_c).
-    heat_flux_spread: f64,
+    /// Relative spread of q_y over the bulk and the spread its noise alone would give (NaN
+    /// for a derived value such as μ_c).
+    heat_flux: (f64, f64),
+    /// The run's warnings (summary.json).
+    warnings: Vec<String>,
+}
+
+impl Sim {
+    /// Whether its q_y is not flat: a spread above 5% and three times its noise (as the
+    /// run's warning has it).
+    fn uneven(&self) -> bool {
+        let (spread, noise) = self.heat_flux;
+        spread > 0.05 && spread > 3.0 * noise
+    }
 }
 
 fn read(v: &Value, key: &str) -> (f64, f64) {
@@ -207,7 +222,7 @@ struct Row {
     value: f64,
     err: f64,
     theory: f64,
-    heat_flux_spread: f64,
+    heat_flux: (f64, f64),
     /// The simulated point: a value shown in two figures is one value.
     point: (Mech, Case, String),
 }
@@ -331,7 +346,16 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
                     let paper = s["lambda_bulk_minus_whole"].as_f64().unwrap_or(0.0);
                     (l, e.hypot(paper))
                 },
-                heat_flux_spread: s["heat_flux_spread"].as_f64().unwrap_or(f64::NAN),
+                heat_flux: (
+                    s["heat_flux_spread"].as_f64().unwrap_or(f64::NAN),
+                    s["heat_flux_spread_noise"].as_f64().unwrap_or(f64::NAN),
+                ),
+                warnings: s["warnings"]
+                    .as_array()
+                    .into_iter()
+                    .flatten()
+                    .filter_map(|w| w.as_str().map(String::from))
+                    .collect(),
             })
         })
         .collect();
@@ -412,7 +436,7 @@ fn record(
         value: value.0,
         err: value.1,
         theory,
-        heat_flux_spread: s.heat_flux_spread,
+        heat_flux: s.heat_flux,
         point: (s.mech, s.case, s.engine.clone()),
     });
 }
@@ -586,7 +610,8 @@ fn figure4(sims: &[Sim], p: &Plan, rows: &mut Vec<Row>) -> (Figure, Data) {
                     engine: engine.to_string(),
                     chi: (f64::NAN, f64::NAN),
                     lambda: (mu_c, err),
-                    heat_flux_spread: f64::NAN,
+                    heat_flux: (f64::NAN, f64::NAN),
+                    warnings: Vec::new(),
                 };
                 markers.push(marker(&s, omega, (mu_c, err), color));
                 let what = format!("mu_c at omega = {omega}");
@@ -743,8 +768,8 @@ fn report_intro(setting: &Setting, rows: &[Row], sims: &[Sim], seconds: (f64, f6
             s.case, s.engine
         )
     };
-    let uneven: Vec<String> = sims.iter().filter(|s| s.heat_flux_spread > 0.1).map(name).collect();
-    let unknown = sims.iter().filter(|s| !s.heat_flux_spread.is_finite()).count();
+    let uneven: Vec<String> = sims.iter().filter(|s| s.uneven()).map(name).collect();
+    let unknown = sims.iter().filter(|s| !s.heat_flux.0.is_finite()).count();
     let mut intro = vec![
         format!(
             "granseg {}. {}. {}.",
@@ -765,7 +790,8 @@ fn report_intro(setting: &Setting, rows: &[Row], sims: &[Sim], seconds: (f64, f6
     ];
     let mut flux = format!(
         "q_y spread: the rms spread of the heat flux over the bulk bins relative to its mean, which the \
-         theory assumes uniform; above 10% at {} of the {} points",
+         theory assumes uniform, and in brackets the spread its noise alone would give; not flat (above 5% \
+         and three times its noise) at {} of the {} points",
         uneven.len(),
         sims.len()
     );
@@ -777,6 +803,11 @@ fn report_intro(setting: &Setting, rows: &[Row], sims: &[Sim], seconds: (f64, f6
     }
     flux += ".";
     intro.push(flux);
+    for s in sims {
+        for warning in &s.warnings {
+            intro.push(format!("Warning, {}: {warning}.", name(s)));
+        }
+    }
     intro.push(format!(
         "Run time: the points' runs add up to {:.0} s (several run at once); the last invocation of \
          reproduce took {:.0} s.",
@@ -803,10 +834,9 @@ fn write_report(out: &Path, level: Level, input: &ReportInput, rows: &[Row]) -> 
         .map(|&(fig, stem)| (fig, stem, rows.iter().filter(|r| r.figure == fig).collect()))
         .collect();
     let cells = |r: &Row| {
-        let spread = if r.heat_flux_spread.is_finite() {
-            format!("{:.3}", r.heat_flux_spread)
-        } else {
-            "-".into()
+        let spread = match r.heat_flux {
+            (spread, noise) if spread.is_finite() => format!("{spread:.3} ({noise:.3})"),
+            _ => "-".into(),
         };
         [
             r.what.clone(),

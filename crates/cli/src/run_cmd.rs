@@ -322,9 +322,11 @@ fn print_summary(s: &serde_json::Value, out: &Path) {
         ),
     }
     println!(
-        "spread  q_y {:.3e}  P_yy {:.3e}",
+        "spread  q_y {:.3e} (noise {:.1e})  P_yy {:.3e} (noise {:.1e})",
         num("heat_flux_spread"),
-        num("pyy_spread")
+        num("heat_flux_spread_noise"),
+        num("pyy_spread"),
+        num("pyy_spread_noise")
     );
     println!("walls   U+ = {:.5}  U- = {:.5}", num("u_plus"), num("u_minus"));
     let (rate, unit) = match s["engine"].as_str() {

@@ -732,6 +732,57 @@ fn unbalanced_case_ii_walls_are_a_warning() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// The bulk's q_y is judged flat against its noise (`heat_flux_spread_noise`). Case I with
+/// 5000 particles: twelve seeds gave spread/noise 0.97 ± 0.42 for q_y (largest 1.72) and
+/// 0.83 ± 0.34 for P_yy (largest 1.37), so the warning's three times the noise is about five
+/// of those spreads away, and seed 3 (1.72, 0.83) stays well below it. The same Case II with
+/// walls at U± = ±2 (about half the calibrated speeds) heats the bulk too little: q_y changes
+/// across it by 45%, 26 times its noise, and the warning says so and what to do.
+#[test]
+fn a_heat_flux_that_is_not_flat_beyond_its_noise_is_a_warning() {
+    let dir = scratch("flatness");
+    let input = dir.join("in.toml");
+    let out = dir.join("out");
+    let base = TINY
+        .replace("particles = 2000", "particles = 5000")
+        .replace("warmup = 5", "warmup = 20")
+        .replace("sample = 10", "sample = 60");
+    let fixed = base
+        .replace("case = \"I\"", "case = \"II\"")
+        .replace("t_ratio = 3.0", "t_ratio = 3.0\nu_plus = 2.0\nu_minus = -2.0");
+    for (text, flat) in [(base, true), (fixed, false)] {
+        std::fs::write(&input, &text).unwrap();
+        let stderr = run_quiet(&input, &out);
+        let summary: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+        let ratio =
+            |key: &str| summary[key].as_f64().unwrap() / summary[format!("{key}_noise").as_str()].as_f64().unwrap();
+        let (q, pyy) = (ratio("heat_flux_spread"), ratio("pyy_spread"));
+        let warned = summary["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter_map(|w| w.as_str())
+            .find(|w| w.starts_with("q_y varies over the bulk"));
+        assert!(
+            pyy < 3.0,
+            "P_yy is constant in any steady state: spread {pyy} times its noise"
+        );
+        if flat {
+            assert!(q < 3.0, "{q}");
+            assert!(warned.is_none() && !stderr.contains("q_y varies"), "{warned:?}");
+        } else {
+            assert!(q > 10.0, "{q}");
+            let warning = warned.expect("a warning about q_y");
+            assert!(
+                warning.contains("times the") && warning.contains("leave geometry.u_plus and u_minus unset"),
+                "{warning}"
+            );
+            assert!(stderr.contains("warning: q_y varies over the bulk"), "{stderr}");
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// A run too large for the machine's free memory is refused before anything is allocated or
 /// written (it aborted in the allocator, or took the memory from everyone): 10^8 particles in
 /// each of 1024 replicas need about 19 TB.

@@ -11,7 +11,10 @@
 //!   Lambda: ln(n0/n) = c − Λ ln T);
 //! - statistical errors: the standard error of χ and Λ over the blocks of all replicas;
 //!   the paper's error bar |Λ_bulk − Λ_whole| is reported beside it;
-//! - spreads: standard deviation over the bulk bins divided by the magnitude of the mean.
+//! - spreads: standard deviation over the bulk bins divided by the magnitude of the mean;
+//!   beside each, its noise: the spread that the bins' statistical errors alone would give
+//!   (their rms standard error over the magnitude of the mean, by the same blocking as χ), so
+//!   a spread well above its noise is a profile that is not flat.
 
 use crate::sampler::Block;
 use granseg_theory::Dim;
@@ -86,11 +89,24 @@ pub struct Bulk {
     pub last: usize,
 }
 
-/// Mean and relative spread of a profile over the bulk.
+/// Mean and relative spread of a profile over the bulk, and the spread its noise alone would
+/// give (NaN: too few blocks to tell).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Spread {
     pub mean: f64,
     pub spread: f64,
+    /// √(mean over the bulk bins of σ_i²)/|mean|, σ_i the standard error of bin i's departure
+    /// from the bulk mean: a flat profile's expected spread (less where neighbouring bins
+    /// share a sampling plane, as the fluxes' bins do).
+    pub noise: f64,
+}
+
+impl Spread {
+    /// Whether the spread is both above `least` and more than three times its noise: a
+    /// profile that is not flat, beyond what the run's statistics explain.
+    pub fn not_flat(&self, least: f64) -> bool {
+        self.spread > least && self.spread > 3.0 * self.noise
+    }
 }
 
 /// The fewest bins a bulk region may hold (a line fit with a spread).
@@ -208,14 +224,44 @@ fn mean_and_error(values: &[f64]) -> (f64, f64) {
     (mean, (var / n).sqrt())
 }
 
-fn spread(values: &[f64]) -> Spread {
+fn spread(values: &[f64], noise: f64) -> Spread {
     let n = values.len() as f64;
     let mean = values.iter().sum::<f64>() / n;
     let var = values.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n;
     Spread {
         mean,
         spread: var.sqrt() / mean.abs(),
+        noise: noise / mean.abs(),
     }
+}
+
+/// The bulk profiles whose flatness is checked: q_y, P_yy and P_xy from the plane fluxes.
+const FLAT: [fn(&BinProfile) -> f64; 3] = [|b| b.q_y, |b| b.p_yy_flux, |b| b.p_xy_flux];
+
+/// √(mean over the bins of σ_i²) for each profile of `FLAT`, σ_i the standard error of bin
+/// i's departure from the bulk mean over the batches in `batches` (each the bulk bins of one
+/// batch of blocks). The departure, not the value: the level of a whole profile goes up and
+/// down from batch to batch (the pressure's most of all), which moves every bin at once and
+/// leaves the spread as it is.
+fn rms_errors(batches: &[Vec<BinProfile>]) -> [f64; 3] {
+    FLAT.map(|quantity| {
+        let departures: Vec<Vec<f64>> = batches
+            .iter()
+            .map(|batch| {
+                let values: Vec<f64> = batch.iter().map(quantity).collect();
+                let mean = values.iter().sum::<f64>() / values.len() as f64;
+                values.iter().map(|v| v - mean).collect()
+            })
+            .collect();
+        let bins = departures[0].len();
+        let sum: f64 = (0..bins)
+            .map(|i| {
+                let values: Vec<f64> = departures.iter().map(|d| d[i]).collect();
+                mean_and_error(&values).1.powi(2)
+            })
+            .sum();
+        (sum / bins as f64).sqrt()
+    })
 }
 
 /// The bulk for an exclusion of `exclusion` local mean free paths at each wall.
@@ -263,10 +309,33 @@ fn lambda_over(p: &[BinProfile]) -> Result<f64, AnalysisError> {
 /// largest over the levels that keep at least 4 batches is reported. The impurity profile
 /// relaxes by diffusion across the slab, slowly, so consecutive blocks are correlated and the
 /// level-1 error alone would be too small. Returns (χ error, Λ error, batches at level 1).
-fn blocking_errors(replicas: &[Vec<Block>], bulk: &Bulk, ctx: &Context) -> (f64, f64, usize) {
+/// Statistical errors from blocking (`blocking_errors`).
+struct BlockingErrors {
+    chi: f64,
+    lambda: f64,
+    /// The rms standard error of the bulk bins' departures of each profile of `FLAT`, from
+    /// the largest batches. Not the largest over the batch sizes: these departures are of
+    /// conserved quantities' fluxes, and what a short batch's departure stores between two
+    /// planes the next releases, so short batches overestimate their error (1.6x for q_y and
+    /// 2.5x for P_yy in single blocks of `examples/case_I.toml`, against 1.0x and 1.2x in the
+    /// largest), while averaging σ_i² over the bins makes even 4 batches enough.
+    flat: [f64; 3],
+    /// Blocks at the first level (single blocks).
+    blocks: usize,
+}
+
+/// The standard errors of the means over batches of 1, 2, ... consecutive blocks of each
+/// replica (while at least 4 batches remain): for χ and Λ the largest over the batch sizes
+/// (correlated neighbouring blocks make the smaller sizes underestimate it), for the
+/// flatness of the fluxes that of the largest batches (see `BlockingErrors::flat`).
+fn blocking_errors(replicas: &[Vec<Block>], bulk: &Bulk, ctx: &Context) -> BlockingErrors {
     let per_replica = replicas.iter().map(Vec::len).min().unwrap_or(0);
-    let mut errors = (f64::NAN, f64::NAN);
-    let mut level_one = 0;
+    let mut errors = BlockingErrors {
+        chi: f64::NAN,
+        lambda: f64::NAN,
+        flat: [f64::NAN; 3],
+        blocks: 0,
+    };
     for size in 1..=per_replica {
         let batches = per_replica / size * replicas.len();
         if batches < 4 {
@@ -274,6 +343,7 @@ fn blocking_errors(replicas: &[Vec<Block>], bulk: &Bulk, ctx: &Context) -> (f64,
         }
         let mut chis = Vec::new();
         let mut lambdas = Vec::new();
+        let mut bins = Vec::new();
         for blocks in replicas {
             for chunk in blocks.chunks_exact(size) {
                 let batch = merge(chunk);
@@ -282,6 +352,7 @@ fn blocking_errors(replicas: &[Vec<Block>], bulk: &Bulk, ctx: &Context) -> (f64,
                 if let Ok(l) = lambda_over(inner) {
                     chis.push(chi_over(inner));
                     lambdas.push(l);
+                    bins.push(inner.to_vec());
                 }
             }
         }
@@ -289,12 +360,13 @@ fn blocking_errors(replicas: &[Vec<Block>], bulk: &Bulk, ctx: &Context) -> (f64,
             break;
         }
         if size == 1 {
-            level_one = chis.len();
+            errors.blocks = chis.len();
         }
-        let (ec, el) = (mean_and_error(&chis).1, mean_and_error(&lambdas).1);
-        errors = (max_or(errors.0, ec), max_or(errors.1, el));
+        errors.chi = max_or(errors.chi, mean_and_error(&chis).1);
+        errors.lambda = max_or(errors.lambda, mean_and_error(&lambdas).1);
+        errors.flat = rms_errors(&bins);
     }
-    (errors.0, errors.1, level_one)
+    errors
 }
 
 fn max_or(a: f64, b: f64) -> f64 {
@@ -324,7 +396,8 @@ pub fn analyse(merged: &Block, replicas: &[Vec<Block>], ctx: &Context) -> Result
     let lambda = lambda_over(inner)?;
     let lambda_whole = lambda_over(&profiles)?;
 
-    let (chi_err, lambda_err, blocks_used) = blocking_errors(replicas, &bulk, ctx);
+    let errors = blocking_errors(replicas, &bulk, ctx);
+    let [q_noise, pyy_noise, pxy_noise] = errors.flat;
     let ys: Vec<f64> = inner.iter().map(|b| b.y).collect();
     let t32: Vec<f64> = inner.iter().map(|b| b.temperature.powf(1.5)).collect();
     let (t32_slope, t32_intercept) = fit_line(&ys, &t32);
@@ -369,20 +442,20 @@ pub fn analyse(merged: &Block, replicas: &[Vec<Block>], ctx: &Context) -> Result
     Ok(Analysis {
         bulk,
         chi,
-        chi_err,
+        chi_err: errors.chi,
         lambda,
-        lambda_err,
+        lambda_err: errors.lambda,
         lambda_whole,
-        heat_flux: spread(&inner.iter().map(|b| b.q_y).collect::<Vec<_>>()),
-        p_yy: spread(&inner.iter().map(|b| b.p_yy_flux).collect::<Vec<_>>()),
-        p_xy: spread(&inner.iter().map(|b| b.p_xy_flux).collect::<Vec<_>>()),
+        heat_flux: spread(&inner.iter().map(FLAT[0]).collect::<Vec<_>>(), q_noise),
+        p_yy: spread(&inner.iter().map(FLAT[1]).collect::<Vec<_>>(), pyy_noise),
+        p_xy: spread(&inner.iter().map(FLAT[2]).collect::<Vec<_>>(), pxy_noise),
         a_star,
         zeta_star: inner.iter().map(|b| b.zeta_star).sum::<f64>() / inner.len() as f64,
         t32_slope,
         t32_residual,
         sensitivity,
         local_lambda,
-        blocks_used,
+        blocks_used: errors.blocks,
         profiles,
     })
 }
@@ -432,6 +505,42 @@ pub fn mean_and_standard_error(values: &[f64]) -> (f64, f64) {
 mod tests {
     use super::*;
     use crate::sampler::Geometry;
+
+    #[test]
+    fn flux_noise_ignores_the_level_of_the_whole_profile() {
+        // Batches whose q_y is flat at a level that differs from batch to batch: no departure,
+        // so no noise, however much the level moves.
+        let flat = |level: f64| -> Vec<BinProfile> {
+            (0..8)
+                .map(|_| BinProfile {
+                    q_y: level,
+                    ..Default::default()
+                })
+                .collect()
+        };
+        let levels: Vec<Vec<BinProfile>> = [1.0, 3.0, -2.0, 0.5].map(flat).into();
+        assert_eq!(rms_errors(&levels)[0], 0.0);
+        // One bin up by d in half of the batches and down by d in the others: its departure
+        // from the bulk mean is ±d·7/8, the others' ∓d/8, and each bin's standard error over 4
+        // batches is its departure's amplitude over √3 (the sample deviation of ±a, ±a over
+        // √4 is a·√(4/3)/2).
+        let d = 0.4;
+        let tilted: Vec<Vec<BinProfile>> = [1.0, -1.0, 1.0, -1.0]
+            .iter()
+            .map(|sign| {
+                let mut b = flat(2.0);
+                b[0].q_y += sign * d;
+                b
+            })
+            .collect();
+        let amplitudes = [7.0 / 8.0 * d].into_iter().chain([d / 8.0; 7]);
+        let expected = (amplitudes.map(|a| (a / 3f64.sqrt()).powi(2)).sum::<f64>() / 8.0).sqrt();
+        assert!(
+            (rms_errors(&tilted)[0] - expected).abs() < 1e-15,
+            "{:?} {expected}",
+            rms_errors(&tilted)
+        );
+    }
 
     #[test]
     fn line_fit_is_exact_on_a_line() {

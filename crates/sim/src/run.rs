@@ -84,6 +84,58 @@ fn imbalance_warning(summary: &Value, params: &Parameters) -> Option<String> {
     ))
 }
 
+/// The bulk profiles that the uniform-heat-flux state holds constant and this run does not:
+/// a spread above `least` and three times its noise (`Spread::not_flat`). q_y within 5% (the
+/// theory's state has it uniform; none without a temperature difference), P_yy within 1%
+/// (momentum balance: constant in any steady state), in Case II also P_xy within 1%.
+fn flatness_warnings(a: &Analysis, summary: &Value, params: &Parameters) -> Vec<String> {
+    let not_steady = "the run has not reached its steady state: lengthen run.warmup".to_string();
+    let mut checks = vec![("P_yy", "pyy_spread", a.p_yy, 0.01, not_steady.clone())];
+    if params.t_ratio != 1.0 {
+        let balance = &summary["energy_balance"];
+        let why = match (
+            balance["relative_imbalance"].as_f64(),
+            balance["relative_imbalance_err"].as_f64(),
+        ) {
+            (Some(x), Some(err)) => format!(
+                "; the bulk's viscous heating and collisional cooling differ by {:.1}% ± {:.1}% \
+                 (energy_balance.relative_imbalance): {}",
+                100.0 * x,
+                100.0 * err,
+                match params.walls {
+                    WallSpeeds::Fixed { .. } => "leave geometry.u_plus and u_minus unset to have them calibrated",
+                    _ => "a longer run.warmup gives the wall-speed calibration more rounds to balance them",
+                }
+            ),
+            _ => String::new(),
+        };
+        checks.push((
+            "q_y",
+            "heat_flux_spread",
+            a.heat_flux,
+            0.05,
+            format!("it is not the uniform-heat-flux state of the theory, whose chi and Lambda it need not share{why}"),
+        ));
+    }
+    if params.case == FlowCase::II {
+        checks.push(("P_xy", "pxy_spread", a.p_xy, 0.01, not_steady));
+    }
+    checks
+        .into_iter()
+        .filter(|(_, _, spread, least, _)| spread.not_flat(*least))
+        .map(|(name, key, spread, _, why)| {
+            format!(
+                "{name} varies over the bulk by {:.1}% ({key} = {:.3}, {:.1} times the {:.3} its noise alone would \
+                 give): {why}",
+                100.0 * spread.spread,
+                spread.spread,
+                spread.spread / spread.noise,
+                spread.noise
+            )
+        })
+        .collect()
+}
+
 /// Peak memory per simulated particle (gas and impurities) and replica, in bytes: the peak
 /// resident size of one-replica runs of 5·10^5 and 10^6 gas particles (d = 3, Case I, the
 /// default impurities), 183 and 590 bytes per gas particle for DSMC and MD, per particle
@@ -610,10 +662,13 @@ fn summary(
         "theory": theory,
         "heat_flux": finite(a.heat_flux.mean),
         "heat_flux_spread": finite(a.heat_flux.spread),
+        "heat_flux_spread_noise": finite(a.heat_flux.noise),
         "pyy": finite(a.p_yy.mean),
         "pyy_spread": finite(a.p_yy.spread),
+        "pyy_spread_noise": finite(a.p_yy.noise),
         "pxy": finite(a.p_xy.mean),
         "pxy_spread": finite(a.p_xy.spread),
+        "pxy_spread_noise": finite(a.p_xy.noise),
         "a_star": finite(a.a_star),
         "a_star_theory": (params.case == FlowCase::II).then(|| GasShear::new(m).a_star),
         "zeta_star": finite(a.zeta_star),
@@ -651,7 +706,11 @@ fn summary(
         }
         summary["lambda_undefined"] = json!(LAMBDA_UNDEFINED);
     }
-    summary["warnings"] = json!(imbalance_warning(&summary, params).into_iter().collect::<Vec<_>>());
+    let warnings: Vec<String> = imbalance_warning(&summary, params)
+        .into_iter()
+        .chain(flatness_warnings(a, &summary, params))
+        .collect();
+    summary["warnings"] = json!(warnings);
     summary[work_name] = json!(work);
     summary[rate_name] = json!(work / wall_seconds);
     if params.engine == Engine::Dsmc {

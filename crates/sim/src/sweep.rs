@@ -506,7 +506,7 @@ pub fn merge(points: &[Point], dir: &Path) -> std::io::Result<Vec<Option<serde_j
 }
 
 /// The columns of `results.csv`.
-pub const RESULT_COLUMNS: [&str; 22] = [
+pub const RESULT_COLUMNS: [&str; 24] = [
     "id",
     "seed",
     "engine",
@@ -526,7 +526,9 @@ pub const RESULT_COLUMNS: [&str; 22] = [
     "chi_theory",
     "lambda_theory",
     "heat_flux_spread",
+    "heat_flux_spread_noise",
     "pyy_spread",
+    "pyy_spread_noise",
     "wall_seconds",
     "label",
 ];
@@ -574,7 +576,9 @@ fn write_results(path: &Path, points: &[Point], summaries: &[Option<serde_json::
                 num(&s["theory"]["chi"]),
                 num(&s["theory"]["lambda"]),
                 num(&s["heat_flux_spread"]),
+                num(&s["heat_flux_spread_noise"]),
                 num(&s["pyy_spread"]),
+                num(&s["pyy_spread_noise"]),
                 num(&s["wall_seconds"]),
                 p.label.clone(),
             ])?;
