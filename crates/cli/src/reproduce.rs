@@ -65,6 +65,12 @@ const FIG2_MU: [f64; 2] = [0.5, 2.0];
 /// Fig. 4 brackets the theory's μ_c by these factors; Λ(μ) is interpolated to zero.
 const FIG4_FACTORS: [f64; 3] = [0.6, 1.0, 1.6];
 
+/// The levels' points and run lengths. Quick and Full warm up for 600 collisions per
+/// particle, which the Case II wall-speed calibration needs: six seeds at α = α0 = 0.75, μ = 2
+/// (20000 particles, sampling 500) ended with the bulk's heating and cooling apart by 1.5% on
+/// average (largest 2.9%) after a warmup of 300, and q_y varying across the bulk by 8.4%
+/// (largest 16%); after 600, by 0.55% and 3.3%. At α = 0.6: 0.8% and 6.7% against 0.37% and
+/// 3.4% (after 200, at μ = 2: −3.8% ± 0.5% and 29%).
 fn plan(level: Level) -> Plan {
     match level {
         Level::Smoke => Plan {
@@ -80,10 +86,7 @@ fn plan(level: Level) -> Plan {
             fig3_mu: vec![0.5, 2.0, 4.0],
             fig3_omega: vec![0.5, 2.0],
             fig4_omega: vec![1.0],
-            // A warmup of 300: with 200 the Case II wall-speed calibration had not balanced
-            // heating and cooling at α = 0.6 (−3.8% ± 0.5% at μ = 2), and q_y varied across
-            // the bulk by 21-29%; with 300 it balances (0.02% ± 0.4%, q_y flat within its noise).
-            base: "particles = 20000\nwarmup = 300\nsample = 500\nreplicas = 1\n",
+            base: "particles = 20000\nwarmup = 600\nsample = 500\nreplicas = 1\n",
             engines: &["dsmc"],
         },
         Level::Full => Plan {
@@ -92,7 +95,7 @@ fn plan(level: Level) -> Plan {
             fig3_omega: vec![0.5, 0.75, 1.5, 2.0, 3.0],
             fig4_omega: vec![0.5, 0.75, 1.0, 1.5, 2.0],
             // MD with its default 2% impurities: more would change the gas (see examples/md_case_I.toml).
-            base: "particles = 20000\nwarmup = 300\nsample = 1000\nreplicas = 2\n",
+            base: "particles = 20000\nwarmup = 600\nsample = 1000\nreplicas = 2\n",
             engines: &["dsmc", "md"],
         },
     }
