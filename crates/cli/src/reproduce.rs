@@ -175,11 +175,9 @@ struct Sim {
 }
 
 impl Sim {
-    /// Whether its q_y is not flat: a spread above 5% and three times its noise (as the
-    /// run's warning has it).
+    /// Whether its run warned that q_y is not flat (beyond its noise).
     fn uneven(&self) -> bool {
-        let (spread, noise) = self.heat_flux;
-        spread > 0.05 && spread > 3.0 * noise
+        self.warnings.iter().any(|w| w.starts_with("q_y varies over the bulk"))
     }
 }
 

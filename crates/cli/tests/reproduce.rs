@@ -42,6 +42,21 @@ fn smoke_reproduction_writes_every_file() {
         assert!(report.contains(fig), "{fig} missing from the report");
     }
     assert!(report.contains("| agrees | q_y spread |"));
+    // Each simulated row's q_y spread with its noise in brackets, and the intro says so.
+    let spread_cells = report
+        .lines()
+        .filter(|l| l.starts_with("| chi at") || l.starts_with("| Lambda at"))
+        .map(|l| l.trim_end_matches(" |").rsplit("| ").next().unwrap().to_string())
+        .collect::<Vec<_>>();
+    assert!(!spread_cells.is_empty());
+    for cell in &spread_cells {
+        let (spread, noise) = cell.split_once(" (").unwrap_or_else(|| panic!("{cell:?}"));
+        assert!(
+            spread.parse::<f64>().is_ok() && noise.trim_end_matches(')').parse::<f64>().is_ok(),
+            "{cell:?}"
+        );
+    }
+    assert!(report.contains("in brackets the spread its noise alone would give"));
     // Figs. 2 and 3 both show Λ at α = α0 = 0.9, ω = 1 and μ = 0.5 and 2, in both cases:
     // four values, each counted once.
     let rows = report.matches("\n| ").count() - report.matches("\n| quantity |").count();
