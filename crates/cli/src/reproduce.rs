@@ -538,14 +538,17 @@ fn figure3(sims: &[Sim], rows: &mut Vec<Row>) -> (Figure, Data) {
     let mut data = Data::new();
     for s in sims.iter().filter(|s| s.mech.0 == 0.9 && s.mech.1 == 0.9) {
         let theory = lambda_of(s.mech, s.case).unwrap_or(f64::NAN);
-        let (series, x, color) = if s.mech.3 == 1.0 {
-            (against_mu, s.mech.2, blue)
+        // Drawn 4% left (against μ) or right (against ω) of its x, so that the points of the
+        // two series at the same x (μ = 2 and ω = 2, ...) do not hide each other; the data keep
+        // the true x.
+        let (series, x, color, dodge) = if s.mech.3 == 1.0 {
+            (against_mu, s.mech.2, blue, 1.0 / 1.04)
         } else if s.mech.2 == 1.0 {
-            (against_omega, s.mech.3, red)
+            (against_omega, s.mech.3, red, 1.04)
         } else {
             continue;
         };
-        markers.push(marker(s, x, s.lambda, color));
+        markers.push(marker(s, x * dodge, s.lambda, color));
         let what = format!("Lambda at mu = {}, omega = {}", s.mech.2, s.mech.3);
         record(
             rows,
