@@ -10,7 +10,7 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 export OMPI_MCA_rmaps_base_oversubscribe=true OMPI_MCA_btl=vader,self
 "$bin" sweep "$here/mpi_sweep.toml" --out "$work/serial" --quiet --jobs 1
 mpirun -n 2 "$bin" sweep "$here/mpi_sweep.toml" --out "$work/mpi" --quiet
-# Drop the wall_seconds column (20th) before comparing.
+# Drop the wall_seconds column (found by name) before comparing.
 strip() { python3 -c 'import csv,sys
 rows=[r for r in csv.reader(l for l in open(sys.argv[1]) if not l.startswith("#"))]
 i=rows[0].index("wall_seconds")

@@ -27,6 +27,8 @@ class Result:
     theory: Optional[Dict[str, Any]]
     heat_flux_spread: float
     pyy_spread: float
+    heat_flux_spread_noise: Optional[float]
+    pyy_spread_noise: Optional[float]
     def __init__(
         self,
         summary: Dict[str, Any],

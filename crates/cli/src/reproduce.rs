@@ -170,15 +170,10 @@ struct Sim {
     /// Relative spread of q_y over the bulk and the spread its noise alone would give (NaN
     /// for a derived value such as μ_c).
     heat_flux: (f64, f64),
+    /// Whether the run found q_y flat (summary.json's `heat_flux_flat`; None: not judged).
+    flat: Option<bool>,
     /// The run's warnings (summary.json).
     warnings: Vec<String>,
-}
-
-impl Sim {
-    /// Whether its run warned that q_y is not flat (beyond its noise).
-    fn uneven(&self) -> bool {
-        self.warnings.iter().any(|w| w.starts_with("q_y varies over the bulk"))
-    }
 }
 
 fn read(v: &Value, key: &str) -> (f64, f64) {
@@ -351,6 +346,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
                     s["heat_flux_spread"].as_f64().unwrap_or(f64::NAN),
                     s["heat_flux_spread_noise"].as_f64().unwrap_or(f64::NAN),
                 ),
+                flat: s["heat_flux_flat"].as_bool(),
                 warnings: s["warnings"]
                     .as_array()
                     .into_iter()
@@ -615,6 +611,7 @@ fn figure4(sims: &[Sim], p: &Plan, rows: &mut Vec<Row>) -> (Figure, Data) {
                     chi: (f64::NAN, f64::NAN),
                     lambda: (mu_c, err),
                     heat_flux: (f64::NAN, f64::NAN),
+                    flat: None,
                     warnings: Vec::new(),
                 };
                 markers.push(marker(&s, omega, (mu_c, err), color));
@@ -772,8 +769,8 @@ fn report_intro(setting: &Setting, rows: &[Row], sims: &[Sim], seconds: (f64, f6
             s.case, s.engine
         )
     };
-    let uneven: Vec<String> = sims.iter().filter(|s| s.uneven()).map(name).collect();
-    let unknown = sims.iter().filter(|s| !s.heat_flux.0.is_finite()).count();
+    let uneven: Vec<String> = sims.iter().filter(|s| s.flat == Some(false)).map(name).collect();
+    let unknown = sims.iter().filter(|s| s.flat.is_none()).count();
     let mut intro = vec![
         format!(
             "granseg {}. {}. {}.",
@@ -803,7 +800,7 @@ fn report_intro(setting: &Setting, rows: &[Row], sims: &[Sim], seconds: (f64, f6
         flux += &format!(" ({})", uneven.join("; "));
     }
     if unknown > 0 {
-        flux += &format!("; not measured at {unknown}");
+        flux += &format!("; not judged at {unknown}");
     }
     flux += ".";
     intro.push(flux);
@@ -839,7 +836,8 @@ fn write_report(out: &Path, level: Level, input: &ReportInput, rows: &[Row]) -> 
         .collect();
     let cells = |r: &Row| {
         let spread = match r.heat_flux {
-            (spread, noise) if spread.is_finite() => format!("{spread:.3} ({noise:.3})"),
+            (spread, noise) if spread.is_finite() && noise.is_finite() => format!("{spread:.3} ({noise:.3})"),
+            (spread, _) if spread.is_finite() => format!("{spread:.3} (-)"),
             _ => "-".into(),
         };
         [

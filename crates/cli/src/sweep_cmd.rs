@@ -226,7 +226,6 @@ impl Ranks {
     }
 }
 
-/// `--jobs`, if given, in [1, MOST_JOBS].
 /// An error of `sweep::execute`: a folder it refuses (another version's points) is a usage
 /// error (exit code 2), anything else a failure.
 pub fn execute_error(e: Box<dyn std::error::Error + Send + Sync>) -> anyhow::Error {
@@ -236,6 +235,7 @@ pub fn execute_error(e: Box<dyn std::error::Error + Send + Sync>) -> anyhow::Err
     }
 }
 
+/// `--jobs`, if given, in [1, MOST_JOBS].
 pub fn check_jobs(jobs: Option<usize>) -> Result<(), UsageError> {
     match jobs {
         Some(j) if !(1..=sweep::MOST_JOBS).contains(&j) => Err(UsageError(format!(

@@ -51,8 +51,9 @@ fn smoke_reproduction_writes_every_file() {
     assert!(!spread_cells.is_empty());
     for cell in &spread_cells {
         let (spread, noise) = cell.split_once(" (").unwrap_or_else(|| panic!("{cell:?}"));
+        let number = |t: &str| t.parse::<f64>().ok().filter(|x| x.is_finite());
         assert!(
-            spread.parse::<f64>().is_ok() && noise.trim_end_matches(')').parse::<f64>().is_ok(),
+            number(spread).is_some() && number(noise.trim_end_matches(')')).is_some(),
             "{cell:?}"
         );
     }

@@ -750,10 +750,28 @@ fn a_heat_flux_that_is_not_flat_beyond_its_noise_is_a_warning() {
     let fixed = base
         .replace("case = \"I\"", "case = \"II\"")
         .replace("t_ratio = 3.0", "t_ratio = 3.0\nu_plus = 2.0\nu_minus = -2.0");
+    // Three blocks of one replica: too few batches for a noise, so the uneven q_y is not
+    // judged, and the warning says why.
+    let unjudged = format!(
+        "{}\n[output]\nblocks = 3\n",
+        fixed.replace("replicas = 2", "replicas = 1")
+    );
+    std::fs::write(&input, &unjudged).unwrap();
+    run_quiet(&input, &out);
+    let summary: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["heat_flux_flat"], Value::Null);
+    assert_eq!(summary["heat_flux_spread_noise"], Value::Null);
+    let warnings = summary["warnings"].to_string();
+    assert!(
+        warnings.contains("q_y varies over the bulk") && warnings.contains("of unknown noise: fewer than 4 batches"),
+        "{warnings}"
+    );
     for (text, flat) in [(base, true), (fixed, false)] {
         std::fs::write(&input, &text).unwrap();
         let stderr = run_quiet(&input, &out);
         let summary: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+        assert_eq!(summary["heat_flux_flat"], Value::Bool(flat));
+        assert_eq!(summary["pyy_flat"], Value::Bool(true));
         let ratio =
             |key: &str| summary[key].as_f64().unwrap() / summary[format!("{key}_noise").as_str()].as_f64().unwrap();
         let (q, pyy) = (ratio("heat_flux_spread"), ratio("pyy_spread"));

@@ -103,9 +103,16 @@ pub struct Spread {
 
 impl Spread {
     /// Whether the spread is both above `least` and more than three times its noise: a
-    /// profile that is not flat, beyond what the run's statistics explain.
-    pub fn not_flat(&self, least: f64) -> bool {
-        self.spread > least && self.spread > 3.0 * self.noise
+    /// profile that is not flat, beyond what the run's statistics explain. `None` for a
+    /// spread above `least` whose noise is unknown (fewer than 4 batches of blocks).
+    pub fn not_flat(&self, least: f64) -> Option<bool> {
+        if self.spread.is_nan() || self.spread <= least {
+            Some(false)
+        } else if self.noise.is_finite() {
+            Some(self.spread > 3.0 * self.noise)
+        } else {
+            None
+        }
     }
 }
 
@@ -302,13 +309,6 @@ fn lambda_over(p: &[BinProfile]) -> Result<f64, AnalysisError> {
     Ok(-fit_line(&x, &y).0)
 }
 
-/// The full analysis of the merged sums and of each block.
-/// Statistical errors of χ and Λ by blocking (Flyvbjerg & Petersen): the blocks of each
-/// replica, in time order, are merged into batches of 1, 2, 3, ... consecutive blocks; at
-/// each level the standard error over all batches of all replicas is computed, and the
-/// largest over the levels that keep at least 4 batches is reported. The impurity profile
-/// relaxes by diffusion across the slab, slowly, so consecutive blocks are correlated and the
-/// level-1 error alone would be too small. Returns (χ error, Λ error, batches at level 1).
 /// Statistical errors from blocking (`blocking_errors`).
 struct BlockingErrors {
     chi: f64,
@@ -324,10 +324,13 @@ struct BlockingErrors {
     blocks: usize,
 }
 
-/// The standard errors of the means over batches of 1, 2, ... consecutive blocks of each
-/// replica (while at least 4 batches remain): for χ and Λ the largest over the batch sizes
-/// (correlated neighbouring blocks make the smaller sizes underestimate it), for the
-/// flatness of the fluxes that of the largest batches (see `BlockingErrors::flat`).
+/// Statistical errors by blocking (Flyvbjerg & Petersen): the blocks of each replica, in time
+/// order, are merged into batches of 1, 2, 3, ... consecutive blocks, and at each level (while
+/// at least 4 batches remain) the standard error over all batches of all replicas is taken.
+/// For χ and Λ the largest over the levels: the impurity profile relaxes by diffusion across
+/// the slab, slowly, so consecutive blocks are correlated and the level-1 error alone would be
+/// too small. For the flatness of the fluxes that of the largest batches (see
+/// `BlockingErrors::flat`).
 fn blocking_errors(replicas: &[Vec<Block>], bulk: &Bulk, ctx: &Context) -> BlockingErrors {
     let per_replica = replicas.iter().map(Vec::len).min().unwrap_or(0);
     let mut errors = BlockingErrors {
@@ -336,6 +339,8 @@ fn blocking_errors(replicas: &[Vec<Block>], bulk: &Bulk, ctx: &Context) -> Block
         flat: [f64::NAN; 3],
         blocks: 0,
     };
+    // The bulk bins of every batch at the largest level so far.
+    let mut largest = Vec::new();
     for size in 1..=per_replica {
         let batches = per_replica / size * replicas.len();
         if batches < 4 {
@@ -364,7 +369,10 @@ fn blocking_errors(replicas: &[Vec<Block>], bulk: &Bulk, ctx: &Context) -> Block
         }
         errors.chi = max_or(errors.chi, mean_and_error(&chis).1);
         errors.lambda = max_or(errors.lambda, mean_and_error(&lambdas).1);
-        errors.flat = rms_errors(&bins);
+        largest = bins;
+    }
+    if !largest.is_empty() {
+        errors.flat = rms_errors(&largest);
     }
     errors
 }

@@ -1,5 +1,5 @@
 use crate::checkpoint::{Checkpoint, CheckpointError, Progress, Stage};
-use granseg_core::analysis::{self, merge, Analysis, AnalysisError, BinProfile, Context, EnergyBalance};
+use granseg_core::analysis::{self, merge, Analysis, AnalysisError, BinProfile, Context, EnergyBalance, Spread};
 use granseg_core::{Block, Engine, FlowCase, Geometry, Parameters, Replica, Snapshot, WallSpeeds};
 use granseg_dsmc::Dsmc;
 use granseg_md::{Md, MdError};
@@ -73,24 +73,36 @@ fn imbalance_warning(summary: &Value, params: &Parameters) -> Option<String> {
     if imbalance.abs() <= 0.1 || imbalance.abs() <= 3.0 * err {
         return None;
     }
-    let remedy = match params.walls {
-        WallSpeeds::Fixed { .. } => "leave geometry.u_plus and u_minus unset to have them calibrated",
-        _ => "the calibration did not balance them: sample longer or use more particles",
-    };
     Some(format!(
         "the bulk's viscous heating and collisional cooling differ by {:.0}% (energy_balance.relative_imbalance = \
-         {imbalance:.3}): it is not the uniform-heat-flux state of the Case II theory; {remedy}",
-        100.0 * imbalance.abs()
+         {imbalance:.3}): it is not the uniform-heat-flux state of the Case II theory; {}",
+        100.0 * imbalance.abs(),
+        calibration_remedy(params)
     ))
 }
 
-/// The bulk profiles that the uniform-heat-flux state holds constant and this run does not:
-/// a spread above `least` and three times its noise (`Spread::not_flat`). q_y within 5% (the
-/// theory's state has it uniform; none without a temperature difference), P_yy within 1%
-/// (momentum balance: constant in any steady state), in Case II also P_xy within 1%.
-fn flatness_warnings(a: &Analysis, summary: &Value, params: &Parameters) -> Vec<String> {
+/// One flatness check of the uniform-heat-flux state: the profile, its summary key, its bulk
+/// spread, the spread it must exceed to be called uneven, and what to do about it.
+struct FlatCheck {
+    name: &'static str,
+    key: &'static str,
+    spread: Spread,
+    least: f64,
+    remedy: String,
+}
+
+/// The bulk profiles that the uniform-heat-flux state holds constant: q_y within 5% (the
+/// theory's state has it uniform; not checked without a temperature difference), P_yy within
+/// 1% (momentum balance: constant in any steady state), in Case II also P_xy within 1%.
+fn flat_checks(a: &Analysis, summary: &Value, params: &Parameters) -> Vec<FlatCheck> {
     let not_steady = "the run has not reached its steady state: lengthen run.warmup".to_string();
-    let mut checks = vec![("P_yy", "pyy_spread", a.p_yy, 0.01, not_steady.clone())];
+    let mut checks = vec![FlatCheck {
+        name: "P_yy",
+        key: "pyy",
+        spread: a.p_yy,
+        least: 0.01,
+        remedy: not_steady.clone(),
+    }];
     if params.t_ratio != 1.0 {
         let balance = &summary["energy_balance"];
         let why = match (
@@ -98,40 +110,82 @@ fn flatness_warnings(a: &Analysis, summary: &Value, params: &Parameters) -> Vec<
             balance["relative_imbalance_err"].as_f64(),
         ) {
             (Some(x), Some(err)) => format!(
-                "; the bulk's viscous heating and collisional cooling differ by {:.1}% ± {:.1}% \
+                "the bulk's viscous heating and collisional cooling differ by {:.1}% ± {:.1}% \
                  (energy_balance.relative_imbalance): {}",
                 100.0 * x,
                 100.0 * err,
-                match params.walls {
-                    WallSpeeds::Fixed { .. } => "leave geometry.u_plus and u_minus unset to have them calibrated",
-                    _ => "a longer run.warmup gives the wall-speed calibration more rounds to balance them",
-                }
+                calibration_remedy(params)
             ),
-            _ => String::new(),
+            _ => "the run may not have reached its steady state: lengthen run.warmup".to_string(),
         };
-        checks.push((
-            "q_y",
-            "heat_flux_spread",
-            a.heat_flux,
-            0.05,
-            format!("it is not the uniform-heat-flux state of the theory, whose chi and Lambda it need not share{why}"),
-        ));
+        checks.push(FlatCheck {
+            name: "q_y",
+            key: "heat_flux",
+            spread: a.heat_flux,
+            least: 0.05,
+            remedy: format!(
+                "it is not the uniform-heat-flux state of the theory, whose chi and Lambda it need not share; {why}"
+            ),
+        });
     }
     if params.case == FlowCase::II {
-        checks.push(("P_xy", "pxy_spread", a.p_xy, 0.01, not_steady));
+        checks.push(FlatCheck {
+            name: "P_xy",
+            key: "pxy",
+            spread: a.p_xy,
+            least: 0.01,
+            remedy: not_steady,
+        });
     }
     checks
-        .into_iter()
-        .filter(|(_, _, spread, least, _)| spread.not_flat(*least))
-        .map(|(name, key, spread, _, why)| {
-            format!(
-                "{name} varies over the bulk by {:.1}% ({key} = {:.3}, {:.1} times the {:.3} its noise alone would \
-                 give): {why}",
-                100.0 * spread.spread,
-                spread.spread,
-                spread.spread / spread.noise,
-                spread.noise
-            )
+}
+
+/// What brings a Case II bulk's heating and cooling together.
+fn calibration_remedy(params: &Parameters) -> &'static str {
+    match params.walls {
+        WallSpeeds::Fixed { .. } => "leave geometry.u_plus and u_minus unset to have them calibrated",
+        _ => "a longer run.warmup gives the wall-speed calibration more time to balance them",
+    }
+}
+
+/// `<key>_flat` for every profile the summary has: true, false (a spread above its least and
+/// three times its noise), or null (not checked here, or a large spread of unknown noise).
+fn flatness(checks: &[FlatCheck], summary: &mut Value) {
+    for key in ["heat_flux", "pyy", "pxy"] {
+        summary[format!("{key}_flat")] = Value::Null;
+    }
+    for c in checks {
+        summary[format!("{}_flat", c.key)] = json!(c.spread.not_flat(c.least).map(|uneven| !uneven));
+    }
+}
+
+/// A warning for each profile of `checks` that is not flat, or whose large spread cannot be
+/// judged (its noise unknown).
+fn flatness_warnings(checks: &[FlatCheck]) -> Vec<String> {
+    checks
+        .iter()
+        .filter_map(|c| {
+            let s = c.spread;
+            let measured = format!(
+                "{} varies over the bulk by {:.1}% ({}_spread = {:.3}",
+                c.name,
+                100.0 * s.spread,
+                c.key,
+                s.spread
+            );
+            match s.not_flat(c.least) {
+                Some(false) => None,
+                Some(true) => Some(format!(
+                    "{measured}, {:.1} times the {:.3} its noise alone would give): {}",
+                    s.spread / s.noise,
+                    s.noise,
+                    c.remedy
+                )),
+                None => Some(format!(
+                    "{measured}, of unknown noise: fewer than 4 batches of blocks; give more output.blocks to tell \
+                     noise from an uneven profile)"
+                )),
+            }
         })
         .collect()
 }
@@ -706,9 +760,11 @@ fn summary(
         }
         summary["lambda_undefined"] = json!(LAMBDA_UNDEFINED);
     }
+    let checks = flat_checks(a, &summary, params);
+    flatness(&checks, &mut summary);
     let warnings: Vec<String> = imbalance_warning(&summary, params)
         .into_iter()
-        .chain(flatness_warnings(a, &summary, params))
+        .chain(flatness_warnings(&checks))
         .collect();
     summary["warnings"] = json!(warnings);
     summary[work_name] = json!(work);

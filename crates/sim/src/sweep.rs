@@ -366,18 +366,18 @@ fn run_point(
     Ok(PointEnd::Done)
 }
 
-/// The finished points in `dir` that another granseg version computed: (label, that
+/// The finished points in `dir` that another granseg version computed: (point, that
 /// version). A sweep does not mix them with its own points, since an engine's numbers can
 /// change from one version to the next (MD Case I's chi did in 0.2.0, when its sampling
 /// stopped falling on the kicks).
-pub fn other_version_points(points: &[Point], dir: &Path) -> Vec<(String, String)> {
+pub fn other_version_points<'a>(points: &'a [Point], dir: &Path) -> Vec<(&'a Point, String)> {
     let ours = env!("CARGO_PKG_VERSION");
     points
         .iter()
         .filter_map(|p| {
             let summary = finished(p, dir)?;
             let version = summary["granseg_version"].as_str().unwrap_or("(unknown)");
-            (version != ours).then(|| (p.label.clone(), version.to_string()))
+            (version != ours).then(|| (p, version.to_string()))
         })
         .collect()
 }
@@ -387,16 +387,22 @@ pub fn other_version_points(points: &[Point], dir: &Path) -> Vec<(String, String
 /// `dir` before calling `execute` checks it before that.
 pub fn refuse_other_versions(points: &[Point], dir: &Path) -> Result<(), SweepError> {
     let stale = other_version_points(points, dir);
-    let Some((label, version)) = stale.first() else {
+    let Some((first, _)) = stale.first() else {
         return Ok(());
     };
+    let mut versions: Vec<&str> = stale.iter().map(|(_, v)| v.as_str()).collect();
+    versions.sort_unstable();
+    versions.dedup();
     Err(SweepError(format!(
-        "{} holds {} finished point(s) computed by granseg {version}, not by this granseg {} \
-         (the first: [{label}]); a sweep does not mix two versions' numbers: give another output \
-         folder, or remove {} to run them again",
+        "{} holds {} finished point(s) computed by granseg {}, not by this granseg {} (the first: \
+         {}, [{}]); a sweep does not mix two versions' numbers: give another output folder, or remove \
+         those points' folders from {} (the others are this version's) to run them again",
         dir.display(),
         stale.len(),
+        versions.join(", "),
         env!("CARGO_PKG_VERSION"),
+        first.id,
+        first.label,
         dir.join("points").display()
     )))
 }
@@ -498,8 +504,11 @@ pub fn execute(
     })
 }
 
-/// Write `dir/results.csv` from every finished point on disk; returns their summaries.
+/// Write `dir/results.csv` from every finished point on disk; returns their summaries. Refused
+/// (nothing written) if some were computed by another granseg version.
 pub fn merge(points: &[Point], dir: &Path) -> std::io::Result<Vec<Option<serde_json::Value>>> {
+    // Shards of two versions may have run at once (a job array across an upgrade).
+    refuse_other_versions(points, dir).map_err(|e| std::io::Error::other(e.0))?;
     let summaries: Vec<Option<serde_json::Value>> = points.iter().map(|p| finished(p, dir)).collect();
     write_results(&dir.join("results.csv"), points, &summaries)?;
     Ok(summaries)
@@ -615,6 +624,26 @@ particles = 1000
 warmup = 1
 sample = 2
 "#;
+
+    /// `merge` (rank 0 of an MPI sweep, the end of `execute`) writes no results.csv over points
+    /// of two versions: shards of two binaries may have finished into one folder.
+    #[test]
+    fn merge_refuses_points_of_another_version() {
+        let points = SweepFile::from_toml(FILE).unwrap().points().unwrap();
+        let dir = std::env::temp_dir().join(format!("granseg-merge-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        for (p, version) in points.iter().zip([env!("CARGO_PKG_VERSION"), "0.0.9"]) {
+            let folder = dir.join("points").join(&p.id);
+            std::fs::create_dir_all(&folder).unwrap();
+            let summary = serde_json::json!({"granseg_version": version, "seed": 1});
+            std::fs::write(folder.join("summary.json"), summary.to_string()).unwrap();
+        }
+        let err = merge(&points, &dir).unwrap_err().to_string();
+        assert!(err.contains("1 finished point(s) computed by granseg 0.0.9"), "{err}");
+        assert!(err.contains(&points[1].id), "{err}");
+        assert!(!dir.join("results.csv").exists());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     /// Why the points of a sweep file (valid TOML) are refused.
     fn points_error(text: &str) -> SweepError {
