@@ -242,8 +242,11 @@ def test_ctrl_c_stops_a_long_theory_call():
 
 
 def test_short_md_run_without_error_bars_prints():
-    r = granseg.Simulation(TINY, engine="md", run={"particles": 2000, "warmup": 2, "sample": 6}).run()
+    # Too few sampling blocks for error bars, and for judging the fluxes' flatness: it says so.
+    with pytest.warns(UserWarning, match="the noise is unknown"):
+        r = granseg.Simulation(TINY, engine="md", run={"particles": 2000, "warmup": 2, "sample": 6}).run()
     assert r.chi_err is None and "± None" in repr(r)
+    assert r.summary["heat_flux_flat"] is None
 
 
 def test_profiles_take_the_shape_of_y():

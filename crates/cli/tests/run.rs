@@ -763,7 +763,7 @@ fn a_heat_flux_that_is_not_flat_beyond_its_noise_is_a_warning() {
     assert_eq!(summary["heat_flux_spread_noise"], Value::Null);
     let warnings = summary["warnings"].to_string();
     assert!(
-        warnings.contains("q_y varies over the bulk") && warnings.contains("of unknown noise: fewer than 4 batches"),
+        warnings.contains("q_y by ") && warnings.contains("the noise is unknown: give more output.blocks"),
         "{warnings}"
     );
     for (text, flat) in [(base, true), (fixed, false)] {

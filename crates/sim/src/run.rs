@@ -159,35 +159,36 @@ fn flatness(checks: &[FlatCheck], summary: &mut Value) {
     }
 }
 
-/// A warning for each profile of `checks` that is not flat, or whose large spread cannot be
-/// judged (its noise unknown).
+/// A warning for each profile of `checks` that is not flat, and one for those whose large
+/// spread cannot be judged (their noise unknown).
 fn flatness_warnings(checks: &[FlatCheck]) -> Vec<String> {
-    checks
-        .iter()
-        .filter_map(|c| {
-            let s = c.spread;
-            let measured = format!(
-                "{} varies over the bulk by {:.1}% ({}_spread = {:.3}",
+    let mut warnings = Vec::new();
+    let mut unjudged = Vec::new();
+    for c in checks {
+        let s = c.spread;
+        match s.not_flat(c.least) {
+            Some(false) => {}
+            Some(true) => warnings.push(format!(
+                "{} varies over the bulk by {:.1}% ({}_spread = {:.3}, {:.1} times the {:.3} its noise alone would give): {}",
                 c.name,
                 100.0 * s.spread,
                 c.key,
-                s.spread
-            );
-            match s.not_flat(c.least) {
-                Some(false) => None,
-                Some(true) => Some(format!(
-                    "{measured}, {:.1} times the {:.3} its noise alone would give): {}",
-                    s.spread / s.noise,
-                    s.noise,
-                    c.remedy
-                )),
-                None => Some(format!(
-                    "{measured}, of unknown noise: fewer than 4 batches of blocks; give more output.blocks to tell \
-                     noise from an uneven profile)"
-                )),
-            }
-        })
-        .collect()
+                s.spread,
+                s.spread / s.noise,
+                s.noise,
+                c.remedy
+            )),
+            None => unjudged.push(format!("{} by {:.1}%", c.name, 100.0 * s.spread)),
+        }
+    }
+    if !unjudged.is_empty() {
+        warnings.push(format!(
+            "{} over the bulk, more than a flat profile may, but with fewer than 4 batches of sampling blocks \
+             the noise is unknown: give more output.blocks or run.replicas to tell noise from an uneven profile",
+            unjudged.join(" and ") + if unjudged.len() == 1 { " varies" } else { " vary" }
+        ));
+    }
+    warnings
 }
 
 /// Peak memory per simulated particle (gas and impurities) and replica, in bytes: the peak
