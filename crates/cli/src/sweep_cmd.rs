@@ -25,7 +25,7 @@ A sweep file holds a [sweep] table and a [base] table; [base] is a whole `granse
 Every point is checked before anything runs. Each finished point is written atomically to
 DIR/points/<id>/ (profiles.csv, summary.json); rerunning the same sweep skips them, so an
 interrupted sweep loses only the points in flight. DIR/results.csv merges every finished point.
-A DIR with points finished by another granseg version is refused: one table, one version.
+A DIR with points finished (or checkpoints left) by another granseg version is refused.
 `--shard I/N` runs only the points with index = I (mod N), for a batch scheduler's job array.";
 
 #[derive(Debug, Args)]

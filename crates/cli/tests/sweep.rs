@@ -140,6 +140,22 @@ fn a_folder_with_another_versions_points_is_refused() {
     assert!(!out.join("sweep.toml").exists());
     // With the point as this version wrote it, the sweep goes on.
     std::fs::write(&path, text).unwrap();
+    // An unfinished point whose checkpoint another version wrote (postcard: the length, then
+    // the writer's name) is refused up front too: this version could not go on from it.
+    let id = points[1].file_name().unwrap().to_string_lossy().into_owned();
+    std::fs::remove_dir_all(&points[1]).unwrap();
+    let writer = "0.0.9 (checkpoint format 1)";
+    let checkpoint = out.join("points").join(format!(".{id}.checkpoint"));
+    std::fs::write(&checkpoint, [&[writer.len() as u8], writer.as_bytes()].concat()).unwrap();
+    let o = granseg(&["sweep", input.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("1 checkpoint(s) of unfinished points written by granseg 0.0.9 (checkpoint format 1)")
+            && err.contains(&format!(".{id}.checkpoint")),
+        "{err}"
+    );
+    std::fs::remove_file(&checkpoint).unwrap();
     sweep(&input, &out, &[]);
     assert_eq!(results(&out).len(), 1 + 4);
     std::fs::remove_dir_all(&dir).unwrap();

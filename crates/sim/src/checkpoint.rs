@@ -174,6 +174,18 @@ impl Checkpoint {
         })
     }
 
+    /// The granseg version (and checkpoint format) the file was written by, if it is there and
+    /// names one; `Some(ours)` for one this granseg wrote.
+    pub fn version(&self) -> Option<String> {
+        let bytes = std::fs::read(&self.path).ok()?;
+        postcard::take_from_bytes::<String>(&bytes).ok().map(|(v, _)| v)
+    }
+
+    /// Whether the file is there and another granseg version (or checkpoint format) wrote it.
+    pub fn of_another_version(&self) -> bool {
+        self.version().is_some_and(|v| v != written_by())
+    }
+
     /// The saved state of this run, or `None` if there is no checkpoint file.
     pub(crate) fn load(&self, params: &Parameters) -> Result<Option<(Progress, Replicas)>, CheckpointError> {
         let bytes = match std::fs::read(&self.path) {

@@ -388,7 +388,7 @@ pub fn other_version_points<'a>(points: &'a [Point], dir: &Path) -> Vec<(&'a Poi
 pub fn refuse_other_versions(points: &[Point], dir: &Path) -> Result<(), SweepError> {
     let stale = other_version_points(points, dir);
     let Some((first, _)) = stale.first() else {
-        return Ok(());
+        return refuse_other_version_checkpoints(points, dir);
     };
     let mut versions: Vec<&str> = stale.iter().map(|(_, v)| v.as_str()).collect();
     versions.sort_unstable();
@@ -404,6 +404,29 @@ pub fn refuse_other_versions(points: &[Point], dir: &Path) -> Result<(), SweepEr
         first.id,
         first.label,
         dir.join("points").display()
+    )))
+}
+
+/// `Err` if an unfinished point of `dir` has a checkpoint that another granseg version wrote:
+/// this one could not go on from it, and the point would fail after the others ran.
+fn refuse_other_version_checkpoints(points: &[Point], dir: &Path) -> Result<(), SweepError> {
+    let stale: Vec<crate::Checkpoint> = points
+        .iter()
+        .map(|p| point_checkpoint(p, dir))
+        .filter(crate::Checkpoint::of_another_version)
+        .collect();
+    let Some(first) = stale.first() else {
+        return Ok(());
+    };
+    Err(SweepError(format!(
+        "{} holds {} checkpoint(s) of unfinished points written by granseg {}, not by this granseg {} \
+         (the first: {}); this version cannot go on from them: remove them to run those points afresh, or \
+         give another output folder",
+        dir.display(),
+        stale.len(),
+        first.version().unwrap_or_default(),
+        env!("CARGO_PKG_VERSION"),
+        first.path().display()
     )))
 }
 
