@@ -13,8 +13,9 @@
 //!   the paper's error bar |Λ_bulk − Λ_whole| is reported beside it;
 //! - spreads: standard deviation over the bulk bins divided by the magnitude of the mean;
 //!   beside each, its noise: the spread that the bins' statistical errors alone would give
-//!   (their rms standard error over the magnitude of the mean, by the same blocking as χ), so
-//!   a spread well above its noise is a profile that is not flat.
+//!   (the rms standard error of their departures from the bulk mean, over the magnitude of
+//!   the mean, from the largest blocking batches), so a spread well above its noise is a
+//!   profile that is not flat.
 
 use crate::sampler::Block;
 use granseg_theory::Dim;
@@ -96,8 +97,7 @@ pub struct Spread {
     pub mean: f64,
     pub spread: f64,
     /// √(mean over the bulk bins of σ_i²)/|mean|, σ_i the standard error of bin i's departure
-    /// from the bulk mean: a flat profile's expected spread (less where neighbouring bins
-    /// share a sampling plane, as the fluxes' bins do).
+    /// from the bulk mean: a flat profile's expected spread.
     pub noise: f64,
 }
 
