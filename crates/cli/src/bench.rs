@@ -41,12 +41,35 @@ pub struct MdBenchArgs {
     /// profilers and instruction counters: the same work whatever the machine's speed).
     #[arg(long)]
     pub collisions: Option<u64>,
-    /// Mean particles per cell, in [0.01, 100] (the engine's default, md.cell_occupancy).
+    /// Mean particles per cell of the cell lists, in [0.01, 100] (the engine's default,
+    /// md.cell_occupancy); cube cells hold 10 times as many.
     #[arg(long, default_value_t = granseg_core::params::DEFAULT_CELL_OCCUPANCY)]
     pub cell_occupancy: f64,
+    /// How partners are found: auto (the engine's choice: cubes below phi = 0.03, cell lists
+    /// above), lists or cubes.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub neighbourhood: NeighbourhoodArg,
     /// Output format (table, csv or json).
     #[arg(long, value_enum, default_value = "table")]
     pub format: Format,
+}
+
+/// `--neighbourhood` of `bench md`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum NeighbourhoodArg {
+    Auto,
+    Lists,
+    Cubes,
+}
+
+impl NeighbourhoodArg {
+    fn at(self, phi: f64) -> granseg_md::Neighbourhood {
+        match self {
+            NeighbourhoodArg::Auto => granseg_md::Neighbourhood::for_phi(phi),
+            NeighbourhoodArg::Lists => granseg_md::Neighbourhood::Lists,
+            NeighbourhoodArg::Cubes => granseg_md::Neighbourhood::Cubes,
+        }
+    }
 }
 
 #[derive(Debug, Args)]
@@ -352,6 +375,7 @@ fn md(args: &MdBenchArgs) -> Result<()> {
                 impurity_alpha: None,
                 tc: 0.0,
                 cell_occupancy: args.cell_occupancy,
+                neighbourhood: args.neighbourhood.at(phi),
                 kicks: None,
                 mean_free_path: 1.0,
                 sample_interval: f64::INFINITY,
@@ -376,7 +400,7 @@ fn md(args: &MdBenchArgs) -> Result<()> {
             }
             let seconds = start.elapsed().as_secs_f64();
             let (c, e) = ((md.collisions() - c0) as f64, (md.events() - e0) as f64);
-            rows.push((phi, n, e / seconds, c / seconds, e / c));
+            rows.push((phi, n, md.setup().neighbourhood, e / seconds, c / seconds, e / c));
         }
     }
     let mut t = Table::new(
@@ -384,6 +408,7 @@ fn md(args: &MdBenchArgs) -> Result<()> {
         vec![
             "phi",
             "particles",
+            "neighbourhood",
             "events_per_second",
             "collisions_per_second",
             "events_per_collision",
@@ -396,13 +421,14 @@ fn md(args: &MdBenchArgs) -> Result<()> {
         rows.iter()
             .filter(|r| r.0 == phi)
             .min_by_key(|r| r.1)
-            .map_or(f64::NAN, |r| r.3)
+            .map_or(f64::NAN, |r| r.4)
     };
-    for &(phi, n, es, cs, per) in &rows {
+    for &(phi, n, neighbourhood, es, cs, per) in &rows {
         let growth = smallest(phi) / cs;
         t.push(vec![
             phi.into(),
             Cell::Int(n as i64),
+            Cell::Text(neighbourhood.to_string()),
             es.into(),
             cs.into(),
             per.into(),

@@ -47,7 +47,8 @@ Optional tables (defaults in brackets, then the allowed range):
             impurities [2% of particles] [1, particles]
             impurity_alpha [none: impurities pass through each other] (0, 1]
             tc [1e-5 mean free times: TC model against inelastic collapse] [0, 1]
-            cell_occupancy [0.6 particles per cell] [0.01, 100]
+            cell_occupancy [0.6 particles per cell; below phi = 0.03 the engine's cubes
+            register each particle in several cells 10 times as large] [0.01, 100]
             kick_interval [0.1 mean free times, Case I] [1e-4, 10]
             forcing_memory [10 kicks: running average behind the Case I noise] [1, 1e6]
             sample_interval [0.2 mean free times; Case I: from midway between two kicks]

@@ -110,10 +110,11 @@ pub struct DsmcSettings {
     pub forcing_memory: usize,
 }
 
-/// Default mean number of particles per MD cell: `granseg bench md --cell-occupancy` measured
-/// 0.5-0.7 fastest at φ = 0.0071, 0.1 and 0.3 (10-30% above 1 particle per cell), and with the
-/// calendar queue 0.3-0.8 alike at φ = 0.0071; cells are never narrower than a contact
-/// distance.
+/// Default mean number of particles per MD cell of the cell lists: `granseg bench md
+/// --cell-occupancy` measured 0.5-0.7 fastest at φ = 0.0071, 0.1 and 0.3 (10-30% above 1
+/// particle per cell), and with the calendar queue 0.3-0.8 alike at φ = 0.0071; cells are
+/// never narrower than a contact distance. The cubes of dilute gases (φ below 0.03) are
+/// sized for ten times as many (granseg_md::CUBE_OCCUPANCY_FACTOR).
 pub const DEFAULT_CELL_OCCUPANCY: f64 = 0.6;
 
 /// MD settings, all validated; times in mean free times τ̄ = λ̄/√(8T−/(πm)).

@@ -4,8 +4,14 @@
 //! partner's velocity-change counter is unchanged: lazy invalidation), a crossing of its cell's
 //! boundary, or (slab) a wall collision. The earliest of all is taken from the event calendar
 //! (a calendar queue, O(1) per event) and processed; the particles whose velocity changed are
-//! predicted again against the 3^d cells around them. Particles are advanced lazily: each
-//! stores the time of its position.
+//! predicted again against their neighbourhood. Particles are advanced lazily: each stores the
+//! time of its position.
+//!
+//! Two neighbourhoods (`Neighbourhood`), chosen by the packing fraction: cell lists for dense
+//! gases, and below φ = 0.03 cube registration (module `cubes`: a particle is registered in
+//! every cell its cube of half a contact distance overlaps, so cells can be several
+//! diameters wide: ~7.4 events per collision at φ = 0.0071 instead of ~15, 1.27x as fast at
+//! N = 10^5). What follows describes the cell lists.
 //!
 //! Cells: the box is cut into cells at least as wide as the largest contact distance, and wide
 //! enough to hold about `cell_occupancy` particles on average (default 0.6): in a dilute gas
@@ -40,6 +46,10 @@ type Rng = Xoshiro256PlusPlus;
 
 const NONE: u32 = u32::MAX;
 
+mod cubes;
+use cubes::Cubes;
+pub use cubes::CUBE_OCCUPANCY_FACTOR;
+
 /// A thermal wall: temperature (units of T−) and speed along x.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Wall {
@@ -65,6 +75,45 @@ pub struct Kicks {
     pub memory: f64,
 }
 
+/// How a particle's possible partners are found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Neighbourhood {
+    /// Cell lists: each particle in the cell of its centre, cells a contact distance wide or
+    /// more (`cell_occupancy` particles each); a crossing checks the 3^(d−1) cells of the new
+    /// layer. Dense gases.
+    Lists,
+    /// Cube registration (`cubes`): each particle in every cell that the cube of half a
+    /// contact distance around its centre overlaps, so that two particles in contact share a
+    /// cell; cells of several diameters (`CUBE_OCCUPANCY_FACTOR` times `cell_occupancy`
+    /// particles each). Dilute gases.
+    Cubes,
+}
+
+impl Neighbourhood {
+    /// Below this packing fraction the engine registers cubes. `granseg bench md`, N = 10^5,
+    /// cubes against lists: 1.27x at φ = 0.0071 (alone in turn, ABBA, pairs 1.05-1.40; 1.5x at
+    /// N = 10^6), 1.07x at 0.015, equal at 0.03, 0.79x at 0.05 (one run each).
+    pub const CUBES_BELOW_PHI: f64 = 0.03;
+
+    /// The faster neighbourhood at packing fraction φ.
+    pub fn for_phi(phi: f64) -> Self {
+        if phi < Self::CUBES_BELOW_PHI {
+            Neighbourhood::Cubes
+        } else {
+            Neighbourhood::Lists
+        }
+    }
+}
+
+impl fmt::Display for Neighbourhood {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Neighbourhood::Lists => "cell lists",
+            Neighbourhood::Cubes => "cubes",
+        })
+    }
+}
+
 /// Everything that defines a system.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MdSetup {
@@ -84,8 +133,10 @@ pub struct MdSetup {
     pub impurity_alpha: Option<f64>,
     /// TC model: a collision within `tc` of either particle's previous one is elastic.
     pub tc: f64,
-    /// Target mean number of particles per cell.
+    /// Target mean number of particles per cell of the cell lists (cubes: times
+    /// `CUBE_OCCUPANCY_FACTOR`).
     pub cell_occupancy: f64,
+    pub neighbourhood: Neighbourhood,
     pub kicks: Option<Kicks>,
     /// Mean free path λ̄ in σ (lengths and times are given to the sampler in λ̄).
     pub mean_free_path: f64,
@@ -223,8 +274,15 @@ struct Candidate {
 enum Event {
     None,
     Collision,
-    Cross { axis: u8, up: bool },
-    Wall { top: bool },
+    /// Into the next cell along `axis` (cell lists: the particle's centre; cubes: the leading
+    /// face of its cube, into the cell whose coordinate along `axis` its plan's `at` holds).
+    Cross {
+        axis: u8,
+        up: bool,
+    },
+    Wall {
+        top: bool,
+    },
 }
 
 /// A particle's own bookkeeping, read once per event of it (half a cache line).
@@ -239,7 +297,8 @@ struct Plan {
     event: Event,
     /// Time of the particle's last collision (TC model).
     last: f64,
-    /// The coordinates of the particle's cell (kept, not divided out of its index).
+    /// The coordinates of the particle's cell (kept, not divided out of its index); with
+    /// cubes, of the cells its cube enters next along each axis.
     at: [u16; 3],
 }
 
@@ -301,15 +360,21 @@ pub struct Md {
     /// prediction reads a small array that stays in cache.
     count: Vec<u16>,
     /// Cell lists: the first particle of each cell, and the next particle of each particle's
-    /// cell (a small array, mostly in cache, unlike the particles).
+    /// cell (a small array, mostly in cache, unlike the particles). With cubes, only while
+    /// the particles are placed (empty after).
     head: Vec<u32>,
     next: Vec<u32>,
+    /// The cube registration (`Neighbourhood::Cubes`).
+    cubes: Option<Cubes>,
     calendar: EventCalendar,
     /// Whether the box is periodic along each axis.
     wrap: [bool; 3],
     /// The period along each axis (∞ along a bounded or unused one), and its half.
     image: [f64; 3],
     half_image: [f64; 3],
+    /// The period along each axis (0 along a bounded or unused one), and its inverse (0 too).
+    period: [f64; 3],
+    inv_period: [f64; 3],
     /// Contact distances by kinds (see `contact_table`).
     contact: [[f64; 2]; 2],
     /// Candidates of the current scan (reused buffer).
@@ -449,10 +514,13 @@ impl Md {
             count: vec![0; n],
             head: vec![NONE; total_cells],
             next: vec![NONE; n],
+            cubes: None,
             calendar: EventCalendar::new(n),
             wrap: [true, periodic_y, d == 3],
             image: [0.0; 3],
             half_image: [0.0; 3],
+            period: [0.0; 3],
+            inv_period: [0.0; 3],
             contact: [[0.0; 2]; 2],
             scratch: Vec::new(),
             now: 0.0,
@@ -474,7 +542,12 @@ impl Md {
         md.images = md.images();
         md.image = [0, 1, 2].map(|k| if md.wrap[k] { md.length[k] } else { f64::INFINITY });
         md.half_image = md.image.map(|l| 0.5 * l);
+        md.period = [0, 1, 2].map(|k| if md.wrap[k] { md.length[k] } else { 0.0 });
+        md.inv_period = md.period.map(|l| if l > 0.0 { 1.0 / l } else { 0.0 });
         md.place()?;
+        if md.setup.neighbourhood == Neighbourhood::Cubes {
+            md.register_cubes(contact);
+        }
         md.predict_all();
         md.calendar.settle();
         Ok(md)
@@ -773,6 +846,13 @@ impl Md {
         }
     }
 
+    /// `d` (a separation along axis `k`) moved to its minimum image, by arithmetic only
+    /// (the sign of a separation is random): `period` is 0 along a bounded or unused axis.
+    #[inline(always)]
+    fn nearest_image(&self, d: f64, k: usize) -> f64 {
+        d - self.period[k] * cubes::nearest(d * self.inv_period[k])
+    }
+
     /// r_a − r_b with the minimum-image convention along the periodic axes.
     #[inline]
     fn separation(&self, a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
@@ -795,10 +875,10 @@ impl Md {
 
     /// The earliest collision of i (at `now`) with one of `candidates`: (time, partner,
     /// partner's velocity-change counter), or (∞, NONE, 0).
-    #[inline]
-    fn best_collision(&self, i: usize, candidates: &mut [Candidate]) -> (f64, u32, u16) {
+    #[inline(always)]
+    fn best_collision<const CUBES: bool>(&self, i: usize, candidates: &mut [Candidate]) -> (f64, u32, u16) {
         let mut best = (f64::INFINITY, NONE);
-        self.for_each_contact(i, candidates, |j, delay| {
+        self.for_each_contact::<CUBES>(i, candidates, |j, delay| {
             if delay < best.0 {
                 best = (delay, j);
             }
@@ -813,22 +893,14 @@ impl Md {
     /// a course that touches, without a division or a root; the second takes the contact time
     /// of those only, a small fraction in a dilute gas. The kept ones get the same arithmetic
     /// as in a single pass, so the result is the same to the last bit.
+    ///
+    /// With cubes (`CUBES`) the candidates carry no image code: the minimum image is taken
+    /// per candidate (positions stay in the box, so one period at most).
     #[inline(always)]
-    fn for_each_contact(&self, i: usize, candidates: &mut [Candidate], mut f: impl FnMut(u32, f64)) {
+    fn for_each_contact<const CUBES: bool>(&self, i: usize, candidates: &mut [Candidate], mut f: impl FnMut(u32, f64)) {
         let pi = self.p[i];
         let contact = self.contact[pi.kind as usize];
-        // Separation (r_i − r_j at `now`, minimum image), relative velocity and contact
-        // distance (negative for kinds that pass through each other).
-        let relative = |c: Candidate| {
-            let shift = self.images[c.image as usize];
-            let pj = &self.p[c.j as usize];
-            let dt = self.now - pj.t;
-            // Written out: `[0, 1, 2].map(..)` here compiled to a call (callgrind: `try_map`).
-            let dr = |k: usize| pi.r[k] + shift[k] - (pj.r[k] + pj.v[k] * dt);
-            let dr = [dr(0), dr(1), dr(2)];
-            let dv = [pi.v[0] - pj.v[0], pi.v[1] - pj.v[1], pi.v[2] - pj.v[2]];
-            (dr, dv, contact[pj.kind as usize])
-        };
+        let relative = |c: Candidate| self.relative::<CUBES>(&pi, contact, c);
         let mut kept = 0;
         for k in 0..candidates.len() {
             let c = candidates[k];
@@ -843,6 +915,29 @@ impl Md {
             let (dr, dv, s) = relative(c);
             f(c.j, contact_delay(dr, dv, s));
         }
+    }
+
+    /// Separation r_i − r_j at `now` (minimum image: by the candidate's image code, or with
+    /// cubes per candidate), relative velocity and contact distance (negative for kinds that
+    /// pass through each other) of i (`pi`, at `now`) and candidate `c`.
+    #[inline(always)]
+    fn relative<const CUBES: bool>(&self, pi: &Particle, contact: [f64; 2], c: Candidate) -> ([f64; 3], [f64; 3], f64) {
+        // Cubes' candidates carry no image code.
+        let shift = if CUBES { [0.0; 3] } else { self.images[c.image as usize] };
+        let pj = &self.p[c.j as usize];
+        let dt = self.now - pj.t;
+        // Written out: `[0, 1, 2].map(..)` here compiled to a call (callgrind: `try_map`).
+        let dr = |k: usize| {
+            let d = pi.r[k] + shift[k] - (pj.r[k] + pj.v[k] * dt);
+            if CUBES {
+                self.nearest_image(d, k)
+            } else {
+                d
+            }
+        };
+        let dr = [dr(0), dr(1), dr(2)];
+        let dv = [pi.v[0] - pj.v[0], pi.v[1] - pj.v[1], pi.v[2] - pj.v[2]];
+        (dr, dv, contact[pj.kind as usize])
     }
 
     /// A collision found `delay` after `now` with `partner`, as the plan stores it.
@@ -864,7 +959,7 @@ impl Md {
             Some((axis, up)) => self.layer(at, axis, up),
         };
         let len = self.gather(cells, &mut found);
-        let best = self.best_collision(i, &mut found[..len]);
+        let best = self.best_collision::<false>(i, &mut found[..len]);
         self.scratch = found;
         best
     }
@@ -883,12 +978,14 @@ impl Md {
         plan.partner_count = count;
     }
 
-    /// Predict the next event of particle i (which must be at `now`) against all 3^d cells.
-    fn predict(&mut self, i: usize) {
+    /// Predict the next event of particle i (which must be at `now`) against all 3^d cells
+    /// (cubes: against the particles registered in its cells).
+    #[inline(always)]
+    fn predict<const CUBES: bool>(&mut self, i: usize) {
         debug_assert_eq!(self.p[i].t, self.now);
-        let best = self.scan(i, None);
+        let best = if CUBES { self.scan_cubes(i) } else { self.scan(i, None) };
         self.set_collision(i, best);
-        self.schedule(i);
+        self.schedule::<CUBES>(i, None);
     }
 
     /// Predict every particle again, all at `now` (at the start, and after a kick changed every
@@ -896,13 +993,17 @@ impl Md {
     /// other's precedes in the forward half of its block (`forward`), and counts for both: half
     /// the work of predicting each particle on its own.
     fn predict_all(&mut self) {
+        if self.cubes.is_some() {
+            self.predict_all_cubes();
+            return;
+        }
         let n = self.p.len();
         let mut best = vec![(f64::INFINITY, NONE); n];
         let mut found = self.take_scratch();
         for i in 0..n {
             debug_assert_eq!(self.p[i].t, self.now);
             let len = self.forward(i, &mut found);
-            self.for_each_contact(i, &mut found[..len], |j, delay| {
+            self.for_each_contact::<false>(i, &mut found[..len], |j, delay| {
                 if delay < best[i].0 {
                     best[i] = (delay, j);
                 }
@@ -912,9 +1013,14 @@ impl Md {
             });
         }
         self.scratch = found;
+        self.schedule_all::<false>(best);
+    }
+
+    /// Store each particle's best collision (delay, partner) and schedule its next event.
+    fn schedule_all<const CUBES: bool>(&mut self, best: Vec<(f64, u32)>) {
         for (i, b) in best.into_iter().enumerate() {
             self.set_collision(i, self.found(b));
-            self.schedule(i);
+            self.schedule::<CUBES>(i, None);
         }
     }
 
@@ -948,34 +1054,30 @@ impl Md {
     /// stored collision stays (if still valid, otherwise everything is predicted again).
     fn predict_after_crossing(&mut self, i: usize, axis: usize, up: bool) {
         if !self.collision_valid(i) {
-            self.predict(i);
+            self.predict::<false>(i);
             return;
         }
         let candidate = self.scan(i, Some((axis, up)));
         if candidate.0 < self.plan[i].coll_time {
             self.set_collision(i, candidate);
         }
-        self.schedule(i);
+        self.schedule::<false>(i, None);
     }
 
-    /// The earliest of i's stored collision, cell crossing and wall collision.
-    fn schedule(&mut self, i: usize) {
+    /// The earliest of i's stored collision, cell crossing (cubes: a cube's entry into a
+    /// cell; `just`: the axis of the one at `now`) and wall collision.
+    #[inline(always)]
+    fn schedule<const CUBES: bool>(&mut self, i: usize, just: Option<usize>) {
         use std::hint::select_unpredictable as select;
         let valid = self.plan[i].partner != NONE && self.collision_valid(i);
         let mut best = select(valid, self.plan[i].coll_time, f64::INFINITY);
         let mut event = select(valid, Event::Collision, Event::None);
-        let cc = self.plan[i].at();
-        let (r, v) = (self.p[i].r, self.p[i].v);
-        let origin = [0.0, -0.5 * self.length[1], 0.0];
-        // The signs of the velocity components are random: selects, not branches.
-        for k in 0..self.dims() {
-            let up = v[k] > 0.0;
-            let edge = origin[k] + (cc[k] + usize::from(up)) as f64 * self.width[k];
-            let t = select(v[k] != 0.0, self.now + ((edge - r[k]) / v[k]).max(0.0), f64::INFINITY);
-            let earlier = t < best;
-            best = select(earlier, t, best);
-            event = select(earlier, Event::Cross { axis: k as u8, up }, event);
+        if CUBES {
+            (best, event) = self.next_entry(i, just, (best, event));
+        } else {
+            (best, event) = self.next_crossing(i, (best, event));
         }
+        let (r, v) = (self.p[i].r, self.p[i].v);
         if let Boundary::Walls { .. } = self.setup.boundary {
             let half = 0.5 * self.length[1] - self.kinds[self.p[i].kind as usize].radius;
             let top = v[1] > 0.0;
@@ -989,6 +1091,25 @@ impl Md {
         self.calendar.update(i, best);
     }
 
+    /// The earlier of `(best, event)` and i's next crossing into another cell.
+    #[inline(always)]
+    fn next_crossing(&self, i: usize, (mut best, mut event): (f64, Event)) -> (f64, Event) {
+        use std::hint::select_unpredictable as select;
+        let cc = self.plan[i].at();
+        let (r, v) = (self.p[i].r, self.p[i].v);
+        let origin = [0.0, -0.5 * self.length[1], 0.0];
+        // The signs of the velocity components are random: selects, not branches.
+        for k in 0..self.dims() {
+            let up = v[k] > 0.0;
+            let edge = origin[k] + (cc[k] + usize::from(up)) as f64 * self.width[k];
+            let t = select(v[k] != 0.0, self.now + ((edge - r[k]) / v[k]).max(0.0), f64::INFINITY);
+            let earlier = t < best;
+            best = select(earlier, t, best);
+            event = select(earlier, Event::Cross { axis: k as u8, up }, event);
+        }
+        (best, event)
+    }
+
     /// Bring particle i to `now`, counting its plane crossings in the block (gas only).
     fn sync(&mut self, i: usize, block: &mut Option<&mut Block>) {
         let dt = self.now - self.p[i].t;
@@ -998,6 +1119,9 @@ impl Md {
         let old = self.p[i].r[1];
         for k in 0..3 {
             self.p[i].r[k] += self.p[i].v[k] * dt;
+        }
+        if self.cubes.is_some() {
+            self.wrap_into_box(i);
         }
         self.p[i].t = self.now;
         if self.p[i].kind == 0 {
@@ -1040,7 +1164,18 @@ impl Md {
     }
 
     /// Process events up to time `end` (σ/√(T−/m) units); sample into `block` if given.
-    pub fn advance_to(&mut self, end: f64, mut block: Option<&mut Block>) {
+    pub fn advance_to(&mut self, end: f64, block: Option<&mut Block>) {
+        if self.cubes.is_some() {
+            self.run_events::<true>(end, block);
+        } else {
+            self.run_events::<false>(end, block);
+        }
+    }
+
+    /// `advance_to` for one neighbourhood (`CUBES`), its calls inlined (a function of its
+    /// own for each).
+    #[inline(never)]
+    fn run_events<const CUBES: bool>(&mut self, end: f64, mut block: Option<&mut Block>) {
         let start = self.now;
         if block.is_none() {
             self.next_sample = f64::INFINITY;
@@ -1077,28 +1212,32 @@ impl Md {
                     let j = self.plan[i].partner as usize;
                     if !self.collision_valid(i) {
                         self.sync(i, &mut block);
-                        self.predict(i);
+                        self.predict::<CUBES>(i);
                     } else {
                         self.sync(i, &mut block);
                         self.sync(j, &mut block);
                         self.collide(i, j, &mut block);
-                        self.predict(i);
-                        self.predict(j);
+                        self.predict::<CUBES>(i);
+                        self.predict::<CUBES>(j);
                     }
                 }
                 Event::Cross { axis, up } => {
                     self.sync(i, &mut block);
-                    self.cross(i, axis as usize, up);
-                    self.predict_after_crossing(i, axis as usize, up);
+                    if CUBES {
+                        self.enter(i, axis as usize);
+                    } else {
+                        self.cross(i, axis as usize, up);
+                        self.predict_after_crossing(i, axis as usize, up);
+                    }
                 }
                 Event::Wall { top } => {
                     self.sync(i, &mut block);
                     self.wall(i, top, &mut block);
-                    self.predict(i);
+                    self.predict::<CUBES>(i);
                 }
                 Event::None => {
                     self.sync(i, &mut block);
-                    self.predict(i);
+                    self.predict::<CUBES>(i);
                 }
             }
         }
@@ -1380,17 +1519,37 @@ impl Md {
 
     /// The smallest gap |r_ij| − σ_ij over all colliding pairs (negative: an overlap).
     pub fn smallest_gap(&self) -> f64 {
+        // Cell lists of the positions now, built afresh: the check does not rely on the
+        // neighbourhood the engine keeps.
         let pos = self.positions();
+        let at: Vec<[usize; 3]> = pos.iter().map(|&r| self.cell_of_position(r)).collect();
+        let mut head = vec![NONE; self.cells.iter().product()];
+        let mut next = vec![NONE; pos.len()];
+        for (i, &c) in at.iter().enumerate() {
+            let c = self.cell_index(c);
+            next[i] = head[c];
+            head[c] = i as u32;
+        }
         let mut gap = f64::INFINITY;
         for i in 0..pos.len() {
-            self.for_neighbours(self.cell_of_position(pos[i]), |j| {
-                if j > i {
-                    if let Some((s, _)) = self.pair_contact(self.p[i].kind, self.p[j].kind) {
-                        let dr = self.separation(pos[i], pos[j]);
-                        gap = gap.min(dot(dr, dr).sqrt() - s);
+            let [xs, ys, zs] = self.block(at[i]);
+            for (z, _) in zs.cells() {
+                for (y, _) in ys.cells() {
+                    for (x, _) in xs.cells() {
+                        let mut j = head[self.cell_index([x, y, z])];
+                        while j != NONE {
+                            let jj = j as usize;
+                            if jj > i {
+                                if let Some((s, _)) = self.pair_contact(self.p[i].kind, self.p[jj].kind) {
+                                    let dr = self.separation(pos[i], pos[jj]);
+                                    gap = gap.min(dot(dr, dr).sqrt() - s);
+                                }
+                            }
+                            j = next[jj];
+                        }
                     }
                 }
-            });
+            }
         }
         gap
     }
@@ -1471,6 +1630,7 @@ impl Md {
             impurity_alpha: md.impurity_alpha,
             tc: md.tc * tau,
             cell_occupancy: md.cell_occupancy,
+            neighbourhood: Neighbourhood::for_phi(md.phi),
             kicks: (params.case == FlowCase::I).then_some(Kicks {
                 interval: md.kick_interval * tau,
                 memory: md.forcing_memory,
@@ -1556,7 +1716,7 @@ mod tests {
 
     /// A slab between thermal walls with impurities (which pass through each other) and
     /// white-noise kicks, d = 3 or 2, a few collisions per particle in.
-    fn slab(dim: Dim, seed: u64) -> Md {
+    fn slab(dim: Dim, seed: u64, neighbourhood: Neighbourhood) -> Md {
         let wall = |temperature| Wall {
             temperature,
             speed: 0.0,
@@ -1578,6 +1738,7 @@ mod tests {
             impurity_alpha: None,
             tc: 1e-5,
             cell_occupancy: 0.6,
+            neighbourhood,
             kicks: Some(Kicks {
                 interval: 0.3,
                 memory: 10.0,
@@ -1592,10 +1753,6 @@ mod tests {
         md
     }
 
-    /// The predictions made for all particles at once (each pair once, at the start and at
-    /// every kick) are those of predicting each particle on its own against its whole block:
-    /// the same partner, and the same time but for the last bits (the pair's time is computed
-    /// from the other side).
     /// Between walls moving at U− = −2 and U+ = +2 at one temperature, the gas starts with
     /// the Couette profile u_x = 4y/L_y: over the upper quarter of the box (~750 of 3000
     /// particles, thermal spread 1 per component) its mean is 1.5, to 4 standard errors ~0.15.
@@ -1622,6 +1779,7 @@ mod tests {
             impurity_alpha: None,
             tc: 1e-5,
             cell_occupancy: 0.6,
+            neighbourhood: Neighbourhood::Lists,
             kicks: None,
             mean_free_path: 1.0,
             sample_interval: f64::INFINITY,
@@ -1644,17 +1802,28 @@ mod tests {
     /// (a pair's separation is r_i − r_j from one side and r_j − r_i from the other, and a
     /// grazing contact amplifies its last bits): at most 7.4e-14 of the delay here, bounded
     /// at 1e-12.
+    /// The predictions made for all particles at once (each pair once, at the start and at
+    /// every kick) are those of predicting each particle on its own against its whole block
+    /// (cubes: against the particles registered in its cells): the same partner, and the
+    /// same time but for the last bits (the pair's time is computed from the other side).
     #[test]
     fn predicting_all_at_once_equals_predicting_each() {
-        for (dim, seed) in [(Dim::Three, 1), (Dim::Two, 2)] {
-            let mut all = slab(dim, seed);
+        let cases = [(Dim::Three, 1), (Dim::Two, 2)];
+        for (neighbourhood, (dim, seed)) in [Neighbourhood::Lists, Neighbourhood::Cubes]
+            .into_iter()
+            .flat_map(|nb| cases.map(|c| (nb, c)))
+        {
+            let mut all = slab(dim, seed, neighbourhood);
             for i in 0..all.p.len() {
                 all.sync(i, &mut None);
             }
             let mut each = all.clone();
             all.predict_all();
             for i in 0..each.p.len() {
-                each.predict(i);
+                match neighbourhood {
+                    Neighbourhood::Lists => each.predict::<false>(i),
+                    Neighbourhood::Cubes => each.predict::<true>(i),
+                }
             }
             let mut partners = 0;
             for (a, e) in all.plan.iter().zip(&each.plan) {

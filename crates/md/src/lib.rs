@@ -6,10 +6,11 @@
 //! - [`calendar`]: the event calendar, a calendar queue (bucket queue) of the particles' next
 //!   events with lazy deletion by update stamps, O(1) per event.
 //! - [`engine`]: the dynamics: free flight, pair collisions (VGK14 eqs. 2.3, 2.17), wall
-//!   collisions, cell crossings, the TC model against inelastic collapse, Case I kicks,
-//!   sampling into the same `Block`s as the DSMC engine.
+//!   collisions, cell crossings (cell lists, dense gases) or cube entries (cube registration,
+//!   below φ = 0.03), the TC model against inelastic collapse, Case I kicks, sampling into the
+//!   same `Block`s as the DSMC engine.
 
 pub mod calendar;
 pub mod engine;
 
-pub use engine::{Boundary, Md, MdError, MdSetup};
+pub use engine::{Boundary, Md, MdError, MdSetup, Neighbourhood, CUBE_OCCUPANCY_FACTOR};

@@ -1,13 +1,39 @@
 //! Event-driven MD in a fully periodic box: conservation laws, no overlaps, the
 //! Carnahan–Starling equation of state, Maxwellian equilibrium, and Haff's law.
 
-use granseg_md::{Boundary, Md, MdSetup};
+use granseg_md::{Boundary, Md, MdSetup, Neighbourhood};
 use granseg_theory::cooling::zeta_star;
 use granseg_theory::{Dim, Mechanics};
 
-fn periodic(n: usize, phi: f64, alpha: f64, seed: u64) -> Md {
+/// Both ways of finding partners: each test holds for either.
+const NEIGHBOURHOODS: [Neighbourhood; 2] = [Neighbourhood::Lists, Neighbourhood::Cubes];
+
+fn periodic(n: usize, phi: f64, alpha: f64, seed: u64, neighbourhood: Neighbourhood) -> Md {
+    periodic_with(
+        n,
+        phi,
+        alpha,
+        seed,
+        neighbourhood,
+        granseg_core::params::DEFAULT_CELL_OCCUPANCY,
+    )
+}
+
+fn periodic_with(n: usize, phi: f64, alpha: f64, seed: u64, neighbourhood: Neighbourhood, cell_occupancy: f64) -> Md {
+    periodic_in(Dim::Three, n, phi, alpha, seed, neighbourhood, cell_occupancy)
+}
+
+fn periodic_in(
+    dim: Dim,
+    n: usize,
+    phi: f64,
+    alpha: f64,
+    seed: u64,
+    neighbourhood: Neighbourhood,
+    cell_occupancy: f64,
+) -> Md {
     Md::new(MdSetup {
-        dim: Dim::Three,
+        dim,
         gas: n,
         impurities: 0,
         phi,
@@ -19,7 +45,8 @@ fn periodic(n: usize, phi: f64, alpha: f64, seed: u64) -> Md {
         omega: 1.0,
         impurity_alpha: None,
         tc: 0.0,
-        cell_occupancy: granseg_core::params::DEFAULT_CELL_OCCUPANCY,
+        cell_occupancy,
+        neighbourhood,
         kicks: None,
         mean_free_path: 1.0,
         sample_interval: f64::INFINITY,
@@ -40,20 +67,60 @@ fn run_collisions(md: &mut Md, n: usize, per_particle: f64) {
 
 #[test]
 fn elastic_box_conserves_energy_and_momentum_without_overlaps() {
-    // 10^6 collisions of 2000 spheres at φ = 0.3. Tolerance 1e-10 relative: round-off of
-    // ~1e6 collisions, each exact to ~1e-16.
+    // 10^6 collisions of 2000 spheres at φ = 0.3 and at 0.0071, each way of finding
+    // partners. Tolerance 1e-10 relative: round-off of ~1e6 collisions, each exact to ~1e-16.
     let n = 2000;
-    let mut md = periodic(n, 0.3, 1.0, 1);
-    let (e0, p0) = md.energy_momentum();
-    run_collisions(&mut md, n, 1000.0);
-    let (e1, p1) = md.energy_momentum();
-    assert!(md.collisions() >= 1_000_000);
-    assert!((e1 - e0).abs() < 1e-10 * e0, "energy {e0} -> {e1}");
-    let scale = (2.0 * e0 * n as f64).sqrt();
-    for k in 0..3 {
-        assert!((p1[k] - p0[k]).abs() < 1e-10 * scale, "momentum {p0:?} -> {p1:?}");
+    for neighbourhood in NEIGHBOURHOODS {
+        for phi in [0.3, 0.0071] {
+            let mut md = periodic(n, phi, 1.0, 1, neighbourhood);
+            let (e0, p0) = md.energy_momentum();
+            run_collisions(&mut md, n, 1000.0);
+            let (e1, p1) = md.energy_momentum();
+            assert!(md.collisions() >= 1_000_000);
+            assert!(
+                (e1 - e0).abs() < 1e-10 * e0,
+                "{neighbourhood}, φ = {phi}: energy {e0} -> {e1}"
+            );
+            let scale = (2.0 * e0 * n as f64).sqrt();
+            for k in 0..3 {
+                assert!(
+                    (p1[k] - p0[k]).abs() < 1e-10 * scale,
+                    "{neighbourhood}, φ = {phi}: momentum {p0:?} -> {p1:?}"
+                );
+            }
+            let gap = md.smallest_gap();
+            assert!(gap > -1e-9, "{neighbourhood}, φ = {phi}: overlap {gap}");
+        }
     }
-    assert!(md.smallest_gap() > -1e-9, "overlap {}", md.smallest_gap());
+}
+
+#[test]
+fn elastic_disks_conserve_energy_and_momentum_without_overlaps() {
+    // d = 2: 2000 disks, 500 collisions per particle at φ = 0.0071 (cubes' density) and 0.3,
+    // each way of finding partners. Tolerance as in d = 3.
+    let n = 2000;
+    for neighbourhood in NEIGHBOURHOODS {
+        for phi in [0.0071, 0.3] {
+            let d = granseg_core::params::DEFAULT_CELL_OCCUPANCY;
+            let mut md = periodic_in(Dim::Two, n, phi, 1.0, 5, neighbourhood, d);
+            let (e0, p0) = md.energy_momentum();
+            run_collisions(&mut md, n, 500.0);
+            let (e1, p1) = md.energy_momentum();
+            assert!(
+                (e1 - e0).abs() < 1e-10 * e0,
+                "{neighbourhood}, φ = {phi}: energy {e0} -> {e1}"
+            );
+            let scale = (2.0 * e0 * n as f64).sqrt();
+            for k in 0..2 {
+                assert!(
+                    (p1[k] - p0[k]).abs() < 1e-10 * scale,
+                    "{neighbourhood}, φ = {phi}: momentum {p0:?} -> {p1:?}"
+                );
+            }
+            let gap = md.smallest_gap();
+            assert!(gap > -1e-9, "{neighbourhood}, φ = {phi}: overlap {gap}");
+        }
+    }
 }
 
 #[test]
@@ -61,14 +128,21 @@ fn narrow_box_gets_three_cells_each_a_contact_wide() {
     // 10 spheres at φ = 0.0071: a cube of 9.1σ, where cells for 0.6 particles (3.5σ) would
     // be only 2 a side; 3 cells of 3.02σ still hold every contact (≥ σ). The dynamics stays
     // exact: energy conserved to round-off and no overlap over 1000 collisions per particle.
+    // Cubes get 3 cells too (cubes of one σ, cells of 3.02σ).
     let n = 10;
-    let mut md = periodic(n, 0.0071, 1.0, 3);
-    assert_eq!(md.cells(), [3, 3, 3]);
-    let (e0, _) = md.energy_momentum();
-    run_collisions(&mut md, n, 1000.0);
-    let (e1, _) = md.energy_momentum();
-    assert!((e1 - e0).abs() < 1e-12 * e0, "energy {e0} -> {e1}");
-    assert!(md.smallest_gap() > -1e-9, "overlap {}", md.smallest_gap());
+    for neighbourhood in NEIGHBOURHOODS {
+        let mut md = periodic(n, 0.0071, 1.0, 3, neighbourhood);
+        assert_eq!(md.cells(), [3, 3, 3]);
+        let (e0, _) = md.energy_momentum();
+        run_collisions(&mut md, n, 1000.0);
+        let (e1, _) = md.energy_momentum();
+        assert!((e1 - e0).abs() < 1e-12 * e0, "{neighbourhood}: energy {e0} -> {e1}");
+        assert!(
+            md.smallest_gap() > -1e-9,
+            "{neighbourhood}: overlap {}",
+            md.smallest_gap()
+        );
+    }
 }
 
 /// Z = P/(nT) from the collision virial and the kurtosis ⟨v⁴⟩/⟨v²⟩² of the velocities, each
@@ -77,9 +151,9 @@ fn narrow_box_gets_three_cells_each_a_contact_wide() {
 /// 0.65% above the accurate equation of state at φ = 0.3). The windows' error is realistic:
 /// over 8 seeds at φ = 0.3 (30 + 10 × 8 and 10 + 10 × 4 collisions per particle) the means
 /// spread by 0.13% and 0.19% about the accurate equation of state, the windows gave 0.12-0.22%.
-fn equation_of_state(phi: f64) -> ((f64, f64), (f64, f64)) {
+fn equation_of_state(phi: f64, neighbourhood: Neighbourhood, cell_occupancy: f64) -> ((f64, f64), (f64, f64)) {
     let n = 4000;
-    let mut md = periodic(n, phi, 1.0, 2);
+    let mut md = periodic_with(n, phi, 1.0, 2, neighbourhood, cell_occupancy);
     run_collisions(&mut md, n, 30.0);
     let (energy, _) = md.energy_momentum();
     let t = 2.0 * energy / (3.0 * n as f64);
@@ -106,8 +180,20 @@ fn equation_of_state(phi: f64) -> ((f64, f64), (f64, f64)) {
 
 #[test]
 fn carnahan_starling_and_maxwellian_equilibrium() {
-    for phi in [0.1, 0.3] {
-        let ((z, z_err), (kurtosis, kurtosis_err)) = equation_of_state(phi);
+    // Each way of finding partners; and cubes in cells of 50 particles at φ = 0.1, whose
+    // registrations (~90 a cell) overflow the blocks of 31 into the spill (a missed
+    // collision there would lower Z).
+    let d = granseg_core::params::DEFAULT_CELL_OCCUPANCY;
+    let cases = [
+        (0.1, Neighbourhood::Lists, d),
+        (0.3, Neighbourhood::Lists, d),
+        (0.1, Neighbourhood::Cubes, d),
+        (0.3, Neighbourhood::Cubes, d),
+        (0.1, Neighbourhood::Cubes, 5.0),
+    ];
+    for (phi, neighbourhood, occupancy) in cases {
+        let ((z, z_err), (kurtosis, kurtosis_err)) = equation_of_state(phi, neighbourhood, occupancy);
+        let phi_label = format!("{neighbourhood} ({occupancy} per list cell), φ = {phi}");
         let cs = (1.0 + phi + phi * phi - phi.powi(3)) / (1.0 - phi).powi(3);
         // Kolafa's correction of Carnahan–Starling, Z = (1 + φ + φ² − ⅔φ³(1 + φ))/(1 − φ)³
         // (in Boublík & Nezbeda, Collect. Czech. Chem. Commun. 51, 2301 (1986)): the exact
@@ -118,17 +204,17 @@ fn carnahan_starling_and_maxwellian_equilibrium() {
         let accurate = (1.0 + phi + phi * phi - 2.0 / 3.0 * (phi.powi(3) + phi.powi(4))) / (1.0 - phi).powi(3);
         assert!(
             (z - accurate).abs() < 3.0 * z_err,
-            "φ = {phi}: Z = {z} ± {z_err}, accurate equation of state {accurate}"
+            "{phi_label}: Z = {z} ± {z_err}, accurate equation of state {accurate}"
         );
         assert!(
             (z / cs - 1.0).abs() < 0.01,
-            "φ = {phi}: Z = {z}, Carnahan–Starling {cs}"
+            "{phi_label}: Z = {z}, Carnahan–Starling {cs}"
         );
         // ⟨v⁴⟩/⟨v²⟩² = 5/3 for a 3D Maxwellian; 3 standard errors (~0.015). At fixed energy the
         // N = 4000 particles expect 5/3·3N/(3N + 2), 3e-4 lower: negligible.
         assert!(
             (kurtosis - 5.0 / 3.0).abs() < 3.0 * kurtosis_err,
-            "φ = {phi}: kurtosis {kurtosis} ± {kurtosis_err}"
+            "{phi_label}: kurtosis {kurtosis} ± {kurtosis_err}"
         );
     }
 }
@@ -141,7 +227,13 @@ fn haff_law() {
     // a2 = −0.0146 (issue 3's first Sonine value). Tolerance: 3 standard errors over 8 stretches,
     // plus 15% of the a2 correction (first-Sonine accuracy).
     let (n, phi, alpha) = (6000, 0.01, 0.9);
-    let mut md = periodic(n, phi, alpha, 3);
+    for neighbourhood in NEIGHBOURHOODS {
+        haff_law_with(n, phi, alpha, neighbourhood);
+    }
+}
+
+fn haff_law_with(n: usize, phi: f64, alpha: f64, neighbourhood: Neighbourhood) {
+    let mut md = periodic(n, phi, alpha, 3, neighbourhood);
     let density = phi / (std::f64::consts::PI / 6.0);
     let temperature = |md: &Md| 2.0 * md.energy_momentum().0 / (3.0 * n as f64);
     run_collisions(&mut md, n, 5.0);
@@ -163,6 +255,6 @@ fn haff_law() {
     let tolerance = 3.0 * err + 0.15 * (3.0 * a2 / 16.0).abs() * expected;
     assert!(
         (mean - expected).abs() < tolerance,
-        "ζ_eff = {mean} ± {err}, expected {expected}"
+        "{neighbourhood}: ζ_eff = {mean} ± {err}, expected {expected}"
     );
 }
