@@ -395,6 +395,18 @@ pub struct Md {
     pending_loss: Vec<f64>,
 }
 
+/// A collision of i and j after `delay`, found once for the pair: the best (delay, partner) of
+/// each keeps it if it is earlier.
+#[inline(always)]
+fn keep_earlier(best: &mut [(f64, u32)], i: usize, j: u32, delay: f64) {
+    if delay < best[i].0 {
+        best[i] = (delay, j);
+    }
+    if delay < best[j as usize].0 {
+        best[j as usize] = (delay, i as u32);
+    }
+}
+
 /// Ask the CPU to bring `x` into the cache (a hint; no effect on the results).
 #[inline(always)]
 fn prefetch<T>(x: &T) {
@@ -1003,14 +1015,7 @@ impl Md {
         for i in 0..n {
             debug_assert_eq!(self.p[i].t, self.now);
             let len = self.forward(i, &mut found);
-            self.for_each_contact::<false>(i, &mut found[..len], |j, delay| {
-                if delay < best[i].0 {
-                    best[i] = (delay, j);
-                }
-                if delay < best[j as usize].0 {
-                    best[j as usize] = (delay, i as u32);
-                }
-            });
+            self.for_each_contact::<false>(i, &mut found[..len], |j, delay| keep_earlier(&mut best, i, j, delay));
         }
         self.scratch = found;
         self.schedule_all::<false>(best);

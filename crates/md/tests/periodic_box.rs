@@ -65,31 +65,35 @@ fn run_collisions(md: &mut Md, n: usize, per_particle: f64) {
     }
 }
 
+/// Run `per_particle` elastic collisions per particle of `n` particles in a periodic box and
+/// check energy and momentum to 1e-10 relative (round-off of ~1e6 collisions, each exact to
+/// ~1e-16) and that no two overlap; the collisions run.
+fn assert_conserves(dim: Dim, n: usize, phi: f64, neighbourhood: Neighbourhood, per_particle: f64) -> u64 {
+    let d = granseg_core::params::DEFAULT_CELL_OCCUPANCY;
+    let mut md = periodic_in(dim, n, phi, 1.0, 1, neighbourhood, d);
+    let (e0, p0) = md.energy_momentum();
+    run_collisions(&mut md, n, per_particle);
+    let (e1, p1) = md.energy_momentum();
+    let case = format!("d = {dim}, {neighbourhood}, φ = {phi}");
+    assert!((e1 - e0).abs() < 1e-10 * e0, "{case}: energy {e0} -> {e1}");
+    let scale = (2.0 * e0 * n as f64).sqrt();
+    for k in 0..3 {
+        assert!(
+            (p1[k] - p0[k]).abs() < 1e-10 * scale,
+            "{case}: momentum {p0:?} -> {p1:?}"
+        );
+    }
+    let gap = md.smallest_gap();
+    assert!(gap > -1e-9, "{case}: overlap {gap}");
+    md.collisions()
+}
+
 #[test]
 fn elastic_box_conserves_energy_and_momentum_without_overlaps() {
-    // 10^6 collisions of 2000 spheres at φ = 0.3 and at 0.0071, each way of finding
-    // partners. Tolerance 1e-10 relative: round-off of ~1e6 collisions, each exact to ~1e-16.
-    let n = 2000;
+    // 10^6 collisions of 2000 spheres at φ = 0.3 and at 0.0071, each way of finding partners.
     for neighbourhood in NEIGHBOURHOODS {
         for phi in [0.3, 0.0071] {
-            let mut md = periodic(n, phi, 1.0, 1, neighbourhood);
-            let (e0, p0) = md.energy_momentum();
-            run_collisions(&mut md, n, 1000.0);
-            let (e1, p1) = md.energy_momentum();
-            assert!(md.collisions() >= 1_000_000);
-            assert!(
-                (e1 - e0).abs() < 1e-10 * e0,
-                "{neighbourhood}, φ = {phi}: energy {e0} -> {e1}"
-            );
-            let scale = (2.0 * e0 * n as f64).sqrt();
-            for k in 0..3 {
-                assert!(
-                    (p1[k] - p0[k]).abs() < 1e-10 * scale,
-                    "{neighbourhood}, φ = {phi}: momentum {p0:?} -> {p1:?}"
-                );
-            }
-            let gap = md.smallest_gap();
-            assert!(gap > -1e-9, "{neighbourhood}, φ = {phi}: overlap {gap}");
+            assert!(assert_conserves(Dim::Three, 2000, phi, neighbourhood, 1000.0) >= 1_000_000);
         }
     }
 }
@@ -97,28 +101,10 @@ fn elastic_box_conserves_energy_and_momentum_without_overlaps() {
 #[test]
 fn elastic_disks_conserve_energy_and_momentum_without_overlaps() {
     // d = 2: 2000 disks, 500 collisions per particle at φ = 0.0071 (cubes' density) and 0.3,
-    // each way of finding partners. Tolerance as in d = 3.
-    let n = 2000;
+    // each way of finding partners.
     for neighbourhood in NEIGHBOURHOODS {
         for phi in [0.0071, 0.3] {
-            let d = granseg_core::params::DEFAULT_CELL_OCCUPANCY;
-            let mut md = periodic_in(Dim::Two, n, phi, 1.0, 5, neighbourhood, d);
-            let (e0, p0) = md.energy_momentum();
-            run_collisions(&mut md, n, 500.0);
-            let (e1, p1) = md.energy_momentum();
-            assert!(
-                (e1 - e0).abs() < 1e-10 * e0,
-                "{neighbourhood}, φ = {phi}: energy {e0} -> {e1}"
-            );
-            let scale = (2.0 * e0 * n as f64).sqrt();
-            for k in 0..2 {
-                assert!(
-                    (p1[k] - p0[k]).abs() < 1e-10 * scale,
-                    "{neighbourhood}, φ = {phi}: momentum {p0:?} -> {p1:?}"
-                );
-            }
-            let gap = md.smallest_gap();
-            assert!(gap > -1e-9, "{neighbourhood}, φ = {phi}: overlap {gap}");
+            assert_conserves(Dim::Two, 2000, phi, neighbourhood, 500.0);
         }
     }
 }

@@ -19,7 +19,7 @@
 //! A velocity change makes the particle check every particle of its cells again; a partner
 //! whose velocity changed invalidates the stored prediction (its counter), as with lists.
 
-use super::{prefetch, Candidate, Event, Md, NONE};
+use super::{keep_earlier, prefetch, Candidate, Event, Md, NONE};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::hint::select_unpredictable as select;
@@ -406,14 +406,7 @@ impl Md {
                 debug_assert_eq!(self.p[i].t, self.now);
                 rest.clear();
                 rest.extend_from_slice(&found[a + 1..len]);
-                self.for_each_contact::<true>(i, &mut rest, |j, delay| {
-                    if delay < best[i].0 {
-                        best[i] = (delay, j);
-                    }
-                    if delay < best[j as usize].0 {
-                        best[j as usize] = (delay, i as u32);
-                    }
-                });
+                self.for_each_contact::<true>(i, &mut rest, |j, delay| keep_earlier(&mut best, i, j, delay));
             }
         }
         self.scratch = found;
