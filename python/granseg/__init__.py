@@ -162,9 +162,9 @@ def _plain(settings: Mapping[str, Any], prefix: str = "") -> Dict[str, Any]:
 
 class Result:
     """A finished simulation: `summary` (the summary.json content), `profiles` (NumPy arrays
-    per bin, as the columns of profiles.csv: y in mean free paths, n, u_x, T, P_xx, P_yy, P_zz
-    (0 in d = 2), P_xy, q_y, cooling_rate, forcing_rate, zeta_star, n0, u0_x, T0, chi,
-    in_bulk), `snapshots` (MD runs with ``output.snapshots = True``: one dict per frame of
+    per bin, the columns of profiles.csv: y in mean free paths, n, u_x, T, P_xx, P_yy, P_zz
+    (0 in d = 2), P_xy, q_y, q_y_sampled, P_yy_flux, P_xy_flux, cooling_rate, forcing_rate,
+    zeta_star, n0, u0_x, T0, chi, in_bulk), `snapshots` (MD runs with ``output.snapshots = True``: one dict per frame of
     replica 0 with time in mean free times, lengths (sigma) and periodic axes of the box, and
     per particle kind (0 gas, 1 impurity), radius, positions and velocities as (N, 3) arrays
     in sigma and sqrt(T-/m), y from -L_y/2 to L_y/2 with L_y the wall separation in sigma),

@@ -523,7 +523,8 @@ fn result<'py>(py: Python<'py>, o: &granseg_sim::Outcome) -> PyResult<RunResult<
         .iter()
         .map(|s| snapshot_dict(py, s))
         .collect::<PyResult<_>>()?;
-    Ok((o.summary.to_string(), profile_dict(py, &o.analysis)?, snapshots))
+    let summary = serde_json::to_string(&o.summary).expect("a summary always serialises");
+    Ok((summary, profile_dict(py, &o.analysis)?, snapshots))
 }
 
 /// One snapshot: time (mean free times), box lengths and periodic axes, and per particle
@@ -558,29 +559,16 @@ fn snapshot_dict<'py>(py: Python<'py>, s: &granseg_core::Snapshot) -> PyResult<B
     Ok(dict)
 }
 
+/// The profiles as profiles.csv has them: one array per column, and `in_bulk`.
 fn profile_dict<'py>(py: Python<'py>, a: &granseg_core::analysis::Analysis) -> PyResult<Bound<'py, PyDict>> {
+    use granseg_core::output::{IN_BULK, PROFILE_COLUMNS};
     let dict = PyDict::new(py);
     let p = &a.profiles;
-    let col =
-        |f: &dyn Fn(&granseg_core::analysis::BinProfile) -> f64| PyArray1::from_vec(py, p.iter().map(f).collect());
-    dict.set_item("y", col(&|b| b.y))?;
-    dict.set_item("n", col(&|b| b.n))?;
-    dict.set_item("u_x", col(&|b| b.u_x))?;
-    dict.set_item("T", col(&|b| b.temperature))?;
-    dict.set_item("P_xx", col(&|b| b.p_xx))?;
-    dict.set_item("P_yy", col(&|b| b.p_yy))?;
-    dict.set_item("P_zz", col(&|b| b.p_zz))?;
-    dict.set_item("P_xy", col(&|b| b.p_xy))?;
-    dict.set_item("q_y", col(&|b| b.q_y))?;
-    dict.set_item("cooling_rate", col(&|b| b.cooling_rate))?;
-    dict.set_item("forcing_rate", col(&|b| b.forcing_rate))?;
-    dict.set_item("zeta_star", col(&|b| b.zeta_star))?;
-    dict.set_item("n0", col(&|b| b.n0))?;
-    dict.set_item("u0_x", col(&|b| b.u0_x))?;
-    dict.set_item("T0", col(&|b| b.t0))?;
-    dict.set_item("chi", col(&|b| b.chi))?;
+    for (name, value) in PROFILE_COLUMNS {
+        dict.set_item(name, PyArray1::from_vec(py, p.iter().map(value).collect()))?;
+    }
     let bulk: Vec<bool> = (0..p.len()).map(|i| i >= a.bulk.first && i <= a.bulk.last).collect();
-    dict.set_item("in_bulk", numpy::PyArray1::from_vec(py, bulk))?;
+    dict.set_item(IN_BULK, numpy::PyArray1::from_vec(py, bulk))?;
     Ok(dict)
 }
 

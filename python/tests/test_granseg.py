@@ -131,6 +131,12 @@ omega = 1.0\n[geometry]\nh = 10.0\nt_ratio = 3.0\n[run]\nparticles = 2000\nwarmu
     assert result.heat_flux_spread_noise == summary["heat_flux_spread_noise"] > 0
     assert result.pyy_spread_noise == summary["pyy_spread_noise"] > 0
     assert result.profiles["T"].shape == result.profiles["n0"].shape == (40,)
+    # Result.profiles has the columns of profiles.csv, in order, with the same numbers.
+    lines = [l for l in (tmp_path / "out" / "profiles.csv").read_text().splitlines() if not l.startswith("#")]
+    assert list(result.profiles) == lines[0].split(",")
+    table = np.array([[float(x) for x in l.split(",")] for l in lines[1:]])
+    for k, column in enumerate(result.profiles):
+        np.testing.assert_array_equal(result.profiles[column], table[:, k], err_msg=column)
     # The same from the TOML file and from keyword arguments with dotted keys: a dotted key
     # replaces its one setting (the others kept), and the run follows it.
     assert granseg.Simulation.from_toml(str(toml)).run().chi == result.chi

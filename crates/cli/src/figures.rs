@@ -2,8 +2,8 @@
 
 use crate::table::Table;
 use crate::theory_cmd::{lambda_rows, marginal_rows};
-use crate::values::{linspace, logspace};
 use anyhow::Result;
+use granseg_core::grid::{linspace, logspace};
 use granseg_theory::{Case, Dim, MarginalScan, Mechanics};
 
 /// α = α0 from 0.5 to 1 in steps of 0.05, the abscissa of Figs. 1 and 2.

@@ -2,6 +2,7 @@
 //! embedded in the binary, so no system font is needed.
 
 use anyhow::{anyhow, Result};
+use granseg_theory::Case;
 use plotters::coord::ranged1d::ValueFormatter;
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
@@ -30,9 +31,15 @@ pub struct Line {
     pub series: String,
     pub label: String,
     pub color: RGBColor,
-    /// Dashed: Case I; solid: Case II (the paper's convention).
-    pub dashed: bool,
+    /// Drawn dashed for Case I, solid for Case II (the paper's convention).
+    pub case: Case,
     pub points: Vec<(f64, f64)>,
+}
+
+impl Line {
+    fn dashed(&self) -> bool {
+        self.case == Case::I
+    }
 }
 
 /// A simulation point with its error bar.
@@ -208,12 +215,12 @@ fn plot_on<'a, DB: DrawingBackend + 'a, X: Ranged<ValueType = f64> + ValueFormat
     for line in &fig.lines {
         let pts: Vec<(f64, f64)> = line.points.iter().copied().filter(|p| p.1.is_finite()).collect();
         let style = line.color.stroke_width(2);
-        let series = if line.dashed {
+        let series = if line.dashed() {
             chart.draw_series(DashedLineSeries::new(pts, 8, 5, style))?
         } else {
             chart.draw_series(LineSeries::new(pts, style))?
         };
-        let (color, dashed) = (line.color, line.dashed);
+        let (color, dashed) = (line.color, line.dashed());
         series.label(line.label.as_str()).legend(move |(x, y)| {
             let end = if dashed { x + 10 } else { x + 20 };
             PathElement::new(vec![(x, y), (end, y)], color.stroke_width(2))
@@ -292,7 +299,7 @@ mod tests {
                 series: "a".into(),
                 label: "a, case I".into(),
                 color: BLUE,
-                dashed: true,
+                case: Case::I,
                 points: vec![(0.1, 1.0), (10.0, 2.0)],
             }],
             markers: vec![Marker {
@@ -324,7 +331,7 @@ mod tests {
                 series: "a".into(),
                 label: "a, case I".into(),
                 color: BLUE,
-                dashed: true,
+                case: Case::I,
                 points: (0..=20).map(|i| (f64::from(i) / 20.0, f64::from(i) / 20.0)).collect(),
             }],
             markers: vec![Marker {

@@ -7,10 +7,11 @@ use crate::plot::{self, Figure, Line, Marker};
 use anyhow::Result;
 use base64::Engine as _;
 use clap::Args;
+use granseg_core::grid::{linspace, logspace};
+use granseg_core::Engine;
 use granseg_sim::sweep::{self, SweepFile, SweepObserver, SweepOptions};
 use granseg_theory::{chi, lambda, marginal_mu, number_text, Case, Dim, MarginalScan, Mechanics};
 use plotters::style::RGBColor;
-use serde_json::Value;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -49,7 +50,7 @@ struct Plan {
     fig3_omega: Vec<f64>,
     fig4_omega: Vec<f64>,
     base: &'static str,
-    engines: &'static [&'static str],
+    engines: &'static [Engine],
 }
 
 /// The figures, as the report titles them, and the stem of their files.
@@ -79,7 +80,7 @@ fn plan(level: Level) -> Plan {
             fig3_omega: vec![2.0],
             fig4_omega: vec![1.0],
             base: "particles = 2000\nwarmup = 3\nsample = 6\nreplicas = 1\n[base.output]\nbins = 20\n",
-            engines: &["dsmc"],
+            engines: &[Engine::Dsmc],
         },
         Level::Quick => Plan {
             alphas: vec![0.6, 0.75, 0.9],
@@ -87,7 +88,7 @@ fn plan(level: Level) -> Plan {
             fig3_omega: vec![0.5, 2.0],
             fig4_omega: vec![1.0],
             base: "particles = 20000\nwarmup = 600\nsample = 500\nreplicas = 1\n",
-            engines: &["dsmc"],
+            engines: &[Engine::Dsmc],
         },
         Level::Full => Plan {
             alphas: vec![0.5, 0.6, 0.7, 0.8, 0.9, 0.95],
@@ -96,7 +97,7 @@ fn plan(level: Level) -> Plan {
             fig4_omega: vec![0.5, 0.75, 1.0, 1.5, 2.0],
             // MD with its default 2% impurities: more would change the gas (see examples/md_case_I.toml).
             base: "particles = 20000\nwarmup = 600\nsample = 1000\nreplicas = 2\n",
-            engines: &["dsmc", "md"],
+            engines: &[Engine::Dsmc, Engine::Md],
         },
     }
 }
@@ -146,7 +147,7 @@ fn sweep_text(p: &Plan, points: &[Mech]) -> String {
     t += &p
         .engines
         .iter()
-        .map(|e| format!("\"{e}\""))
+        .map(|e| format!("\"{}\"", e.name()))
         .collect::<Vec<_>>()
         .join(", ");
     t += "]\npoints = [\n";
@@ -164,7 +165,7 @@ fn sweep_text(p: &Plan, points: &[Mech]) -> String {
 struct Sim {
     mech: Mech,
     case: Case,
-    engine: String,
+    engine: Engine,
     chi: (f64, f64),
     lambda: (f64, f64),
     /// Relative spread of q_y over the bulk and the spread its noise alone would give (NaN
@@ -176,11 +177,9 @@ struct Sim {
     warnings: Vec<String>,
 }
 
-fn read(v: &Value, key: &str) -> (f64, f64) {
-    (
-        v[key].as_f64().unwrap_or(f64::NAN),
-        v[&format!("{key}_err")].as_f64().unwrap_or(f64::NAN),
-    )
+/// A value and its error bar (NaN where the run has none).
+fn with_error(value: Option<f64>, err: Option<f64>) -> (f64, f64) {
+    (value.unwrap_or(f64::NAN), err.unwrap_or(f64::NAN))
 }
 
 /// Log lines per point; stops the sweep when a signal asks to.
@@ -209,18 +208,38 @@ fn mech_of(m: Mech) -> Mechanics {
     Mechanics::new(m.0, m.1, m.2, m.3, Dim::Three).expect("valid plan")
 }
 
+/// What a row of the report measures.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Quantity {
+    Chi,
+    Lambda,
+    MuC,
+}
+
+impl Quantity {
+    /// As the report's rows name it.
+    fn name(self) -> &'static str {
+        match self {
+            Quantity::Chi => "chi",
+            Quantity::Lambda => "Lambda",
+            Quantity::MuC => "mu_c",
+        }
+    }
+}
+
 /// A row of the report: one simulated value against the theory.
 struct Row {
     figure: &'static str,
+    quantity: Quantity,
     what: String,
     case: Case,
-    engine: String,
+    engine: Engine,
     value: f64,
     err: f64,
     theory: f64,
     heat_flux: (f64, f64),
     /// The simulated point: a value shown in two figures is one value.
-    point: (Mech, Case, String),
+    point: (Mech, Case, Engine),
 }
 
 impl Row {
@@ -234,7 +253,7 @@ fn marker(s: &Sim, x: f64, y: (f64, f64), color: RGBColor) -> Marker {
     Marker {
         color,
         filled: s.case == Case::II,
-        triangle: s.engine == "md",
+        triangle: s.engine == Engine::Md,
         x,
         y: y.0,
         err: y.1,
@@ -247,17 +266,9 @@ fn theory_line(series: &str, color: RGBColor, case: Case, xs: &[f64], f: impl Fn
         series: series.into(),
         label: format!("{series}, Case {case}"),
         color,
-        dashed: case == Case::I,
+        case,
         points: xs.iter().map(|&x| (x, f(x).unwrap_or(f64::NAN))).collect(),
     }
-}
-
-fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
-    (0..n).map(|i| a + (b - a) * i as f64 / (n - 1) as f64).collect()
-}
-
-fn logspace(a: f64, b: f64, n: usize) -> Vec<f64> {
-    linspace(a.ln(), b.ln(), n).into_iter().map(f64::exp).collect()
 }
 
 fn chi_of(m: Mech, case: Case) -> Option<f64> {
@@ -327,32 +338,24 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         .filter_map(|(pt, s)| {
             let s = s.as_ref()?;
             let m = &pt.params.mechanics;
-            let case = if pt.params.case.name() == "I" {
-                Case::I
-            } else {
-                Case::II
-            };
+            let case = pt
+                .params
+                .case
+                .theory_case(m.alpha)
+                .expect("the reproduction runs Cases I and II");
+            let q = s.uniformity.heat_flux;
             Some(Sim {
                 mech: (m.alpha, m.alpha0, m.mu, m.omega),
                 case,
-                engine: pt.params.engine.name().to_string(),
-                chi: read(s, "chi"),
+                engine: pt.params.engine,
+                chi: with_error(s.chi, s.chi_err),
                 lambda: {
-                    let (l, e) = read(s, "lambda");
-                    let paper = s["lambda_bulk_minus_whole"].as_f64().unwrap_or(0.0);
-                    (l, e.hypot(paper))
+                    let (l, e) = with_error(s.lambda, s.lambda_err);
+                    (l, e.hypot(s.lambda_bulk_minus_whole.unwrap_or(0.0)))
                 },
-                heat_flux: (
-                    s["heat_flux_spread"].as_f64().unwrap_or(f64::NAN),
-                    s["heat_flux_spread_noise"].as_f64().unwrap_or(f64::NAN),
-                ),
-                flat: s["heat_flux_flat"].as_bool(),
-                warnings: s["warnings"]
-                    .as_array()
-                    .into_iter()
-                    .flatten()
-                    .filter_map(|w| w.as_str().map(String::from))
-                    .collect(),
+                heat_flux: with_error(q.spread, q.noise),
+                flat: q.flat,
+                warnings: s.warnings.clone(),
             })
         })
         .collect();
@@ -370,12 +373,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     }
     let seconds = start.elapsed().as_secs_f64();
     // The points' own run times: a resumed reproduction took them in earlier invocations.
-    let compute: f64 = report
-        .summaries
-        .iter()
-        .flatten()
-        .filter_map(|s| s["wall_seconds"].as_f64())
-        .sum();
+    let compute: f64 = report.summaries.iter().flatten().map(|s| s.wall_seconds).sum();
     let input = ReportInput {
         setting: &setting,
         sims: &sims,
@@ -397,14 +395,14 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
 }
 
 /// The simulated points of one figure, for its CSV: (series, case, engine, x, y, err, theory).
-type Data = Vec<(String, Case, String, f64, f64, f64, f64)>;
+type Data = Vec<(String, Case, Engine, f64, f64, f64, f64)>;
 
 /// Figs. 1 and 2: one quantity against α = α0 (ω = 1) for several mass ratios.
 struct AlphaFigure {
     figure: &'static str,
     title: &'static str,
     y_label: &'static str,
-    quantity: &'static str,
+    quantity: Quantity,
     mus: &'static [f64],
     first_color: usize,
     theory: fn(Mech, Case) -> Option<f64>,
@@ -416,7 +414,7 @@ struct AlphaFigure {
 fn record(
     rows: &mut Vec<Row>,
     data: &mut Data,
-    figure: &'static str,
+    (figure, quantity): (&'static str, Quantity),
     what: String,
     series: String,
     s: &Sim,
@@ -424,17 +422,18 @@ fn record(
     value: (f64, f64),
     theory: f64,
 ) {
-    data.push((series, s.case, s.engine.clone(), x, value.0, value.1, theory));
+    data.push((series, s.case, s.engine, x, value.0, value.1, theory));
     rows.push(Row {
         figure,
+        quantity,
         what,
         case: s.case,
-        engine: s.engine.clone(),
+        engine: s.engine,
         value: value.0,
         err: value.1,
         theory,
         heat_flux: s.heat_flux,
-        point: (s.mech, s.case, s.engine.clone()),
+        point: (s.mech, s.case, s.engine),
     });
 }
 
@@ -458,11 +457,11 @@ fn versus_alpha(sims: &[Sim], rows: &mut Vec<Row>, f: &AlphaFigure) -> (Figure, 
             let theory = (f.theory)(s.mech, s.case).unwrap_or(f64::NAN);
             let value = (f.value)(s);
             markers.push(marker(s, s.mech.0, value, color));
-            let what = format!("{} at alpha = alpha0 = {}, mu = {mu}", f.quantity, s.mech.0);
+            let what = format!("{} at alpha = alpha0 = {}, mu = {mu}", f.quantity.name(), s.mech.0);
             record(
                 rows,
                 &mut data,
-                f.figure,
+                (f.figure, f.quantity),
                 what,
                 series.clone(),
                 s,
@@ -491,7 +490,7 @@ fn figure1(sims: &[Sim], rows: &mut Vec<Row>) -> (Figure, Data) {
             figure: "Fig. 1",
             title: "Fig. 1: temperature ratio χ, ω = 1",
             y_label: "χ = T0/T",
-            quantity: "chi",
+            quantity: Quantity::Chi,
             mus: &FIG1_MU,
             first_color: 0,
             theory: chi_of,
@@ -508,7 +507,7 @@ fn figure2(sims: &[Sim], rows: &mut Vec<Row>) -> (Figure, Data) {
             figure: "Fig. 2",
             title: "Fig. 2: thermal diffusion factor Λ, ω = 1",
             y_label: "Λ",
-            quantity: "Lambda",
+            quantity: Quantity::Lambda,
             mus: &FIG2_MU,
             first_color: 1,
             theory: lambda_of,
@@ -549,7 +548,7 @@ fn figure3(sims: &[Sim], rows: &mut Vec<Row>) -> (Figure, Data) {
         record(
             rows,
             &mut data,
-            "Fig. 3",
+            ("Fig. 3", Quantity::Lambda),
             what,
             series.to_string(),
             s,
@@ -607,7 +606,7 @@ fn figure4(sims: &[Sim], p: &Plan, rows: &mut Vec<Row>) -> (Figure, Data) {
                 let s = Sim {
                     mech: (0.9, 0.7, mu_c, omega),
                     case,
-                    engine: engine.to_string(),
+                    engine: *engine,
                     chi: (f64::NAN, f64::NAN),
                     lambda: (mu_c, err),
                     heat_flux: (f64::NAN, f64::NAN),
@@ -619,7 +618,7 @@ fn figure4(sims: &[Sim], p: &Plan, rows: &mut Vec<Row>) -> (Figure, Data) {
                 record(
                     rows,
                     &mut data,
-                    "Fig. 4",
+                    ("Fig. 4", Quantity::MuC),
                     what,
                     "μ_c".into(),
                     &s,
@@ -666,7 +665,7 @@ fn write_figure_csv(path: &Path, level: Level, setting: &Setting, fig: &Figure, 
         let mut csv = csv::Writer::from_writer(w);
         csv.write_record(["kind", "series", "case", "engine", "x", "y", "err", "theory"])?;
         for line in &fig.lines {
-            let case = if line.dashed { "I" } else { "II" };
+            let case = line.case.name();
             for &(x, y) in &line.points {
                 csv.write_record([
                     "theory",
@@ -685,7 +684,7 @@ fn write_figure_csv(path: &Path, level: Level, setting: &Setting, fig: &Figure, 
                 "simulation",
                 series,
                 case.name(),
-                engine,
+                engine.name(),
                 &number_text(*x),
                 &number_text(*y),
                 &number_text(*err),
@@ -706,12 +705,7 @@ struct Setting {
 }
 
 fn setting(p: &Plan, first: &granseg_core::Parameters) -> Setting {
-    let engines = p
-        .engines
-        .iter()
-        .map(|e| e.to_uppercase())
-        .collect::<Vec<_>>()
-        .join(" and ");
+    let engines = p.engines.iter().map(|e| e.label()).collect::<Vec<_>>().join(" and ");
     let runs = format!(
         "{engines}, d = 3, T+/T- = {}, h = {} mean free paths, {} particles, warmup {} and sampling {} \
          collisions per particle, {} replica(s) per point; sweep seed {SWEEP_SEED} (each point's seed in \
@@ -735,7 +729,7 @@ fn setting(p: &Plan, first: &granseg_core::Parameters) -> Setting {
         coverage += ". At ω = 1 (the mimicry point) both cases' theories give the same μ_c, so \
                      Fig. 4's one point does not tell them apart";
     }
-    if !p.engines.contains(&"md") {
+    if !p.engines.contains(&Engine::Md) {
         coverage += "; no MD";
     }
     if p.engines.len() == 1 || p.fig4_omega.len() == 1 {
@@ -747,10 +741,9 @@ fn setting(p: &Plan, first: &granseg_core::Parameters) -> Setting {
 /// The rows of distinct values: a value shown in two figures (Λ at α = α0 = 0.9, ω = 1 in
 /// Figs. 2 and 3) once.
 fn distinct(rows: &[Row]) -> Vec<&Row> {
-    let quantity = |r: &Row| r.what.split(' ').next().map(str::to_owned);
     let mut unique: Vec<&Row> = Vec::new();
     for r in rows {
-        if !unique.iter().any(|u| u.point == r.point && quantity(u) == quantity(r)) {
+        if !unique.iter().any(|u| u.point == r.point && u.quantity == r.quantity) {
             unique.push(r);
         }
     }
@@ -766,7 +759,8 @@ fn report_intro(setting: &Setting, rows: &[Row], sims: &[Sim], seconds: (f64, f6
         let (a, a0, mu, omega) = s.mech;
         format!(
             "Case {} {} at α = {a}, α0 = {a0}, μ = {mu}, ω = {omega}",
-            s.case, s.engine
+            s.case,
+            s.engine.name()
         )
     };
     let uneven: Vec<String> = sims.iter().filter(|s| s.flat == Some(false)).map(name).collect();
@@ -843,7 +837,7 @@ fn write_report(out: &Path, level: Level, input: &ReportInput, rows: &[Row]) -> 
         [
             r.what.clone(),
             r.case.to_string(),
-            r.engine.clone(),
+            r.engine.name().to_string(),
             format!("{:.4}", r.value),
             format!("{:.4}", r.err),
             format!("{:.4}", r.theory),

@@ -5,7 +5,8 @@ use crate::{Interrupted, UsageError};
 use anyhow::Result;
 use clap::Args;
 use granseg_core::{output, Config, Parameters};
-use granseg_sim::{Checkpoint, Observer};
+use granseg_sim::summary::Stamp;
+use granseg_sim::{Checkpoint, Observer, Summary};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -285,9 +286,9 @@ pub fn run(args: &RunArgs) -> Result<()> {
 /// differs): they are replaced when this run ends.
 fn other_results(out: &Path, params: &granseg_core::Parameters) -> Option<String> {
     let path = out.join("summary.json");
-    let earlier: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).ok()?).ok()?;
+    let earlier: Stamp = serde_json::from_str(&std::fs::read_to_string(&path).ok()?).ok()?;
     let ours = serde_json::to_value(params.resolved()).ok()?;
-    (earlier.get("resolved") != Some(&ours)).then(|| {
+    (earlier.resolved.as_ref() != Some(&ours)).then(|| {
         format!(
             "warning: {} holds the results of another input; this run replaces them when it ends",
             out.display()
@@ -295,60 +296,49 @@ fn other_results(out: &Path, params: &granseg_core::Parameters) -> Option<String
     })
 }
 
-fn print_summary(s: &serde_json::Value, out: &Path) {
-    let num = |k: &str| s[k].as_f64().unwrap_or(f64::NAN);
-    let theory = |k: &str| s["theory"][k].as_f64().map_or("-".to_string(), |v| format!("{v:.5}"));
-    println!(
-        "case {}  d = {}  seed {}",
-        s["case"].as_str().unwrap_or("?"),
-        s["dim"],
-        s["seed"]
-    );
+fn print_summary(s: &Summary, out: &Path) {
     // A value the run could not give (an error bar of too short a run) prints as "-".
-    let show = |k: &str| s[k].as_f64().map_or("-".to_string(), |v| format!("{v:.5}"));
+    let show = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.5}"));
+    let num = |v: Option<f64>| v.unwrap_or(f64::NAN);
+    let theory = s.theory.as_ref();
+    println!("case {}  d = {}  seed {}", s.case.name(), s.dim, s.seed);
     println!(
         "chi     = {} +- {}   theory {}",
-        show("chi"),
-        show("chi_err"),
-        theory("chi")
+        show(s.chi),
+        show(s.chi_err),
+        show(theory.map(|t| t.chi))
     );
-    match s["lambda_undefined"].as_str() {
+    match &s.lambda_undefined {
         Some(why) => println!("Lambda  undefined: {why}"),
         None => println!(
             "Lambda  = {} +- {}   theory {}   (|bulk - whole| = {})",
-            show("lambda"),
-            show("lambda_err"),
-            theory("lambda"),
-            show("lambda_bulk_minus_whole")
+            show(s.lambda),
+            show(s.lambda_err),
+            show(theory.and_then(|t| t.lambda)),
+            show(s.lambda_bulk_minus_whole)
         ),
     }
+    let u = &s.uniformity;
     println!(
         "spread  q_y {:.3e} (noise {:.1e})  P_yy {:.3e} (noise {:.1e})",
-        num("heat_flux_spread"),
-        num("heat_flux_spread_noise"),
-        num("pyy_spread"),
-        num("pyy_spread_noise")
+        num(u.heat_flux.spread),
+        num(u.heat_flux.noise),
+        num(u.pyy.spread),
+        num(u.pyy.noise)
     );
-    println!("walls   U+ = {:.5}  U- = {:.5}", num("u_plus"), num("u_minus"));
-    let (rate, unit) = match s["engine"].as_str() {
-        Some("md") => (num("events_per_second"), "events/s"),
-        _ => (num("particle_steps_per_second"), "particle steps/s"),
-    };
+    println!("walls   U+ = {:.5}  U- = {:.5}", s.u_plus, s.u_minus);
+    let (rate, unit) = s.work.rate();
     println!(
-        "loop    {:.2} s, {rate:.3e} {unit}, {:.3e} collisions/s",
-        num("wall_seconds"),
-        num("collisions_per_second")
+        "loop    {:.2} s, {:.3e} {unit}, {:.3e} collisions/s",
+        s.wall_seconds,
+        num(rate),
+        num(s.collisions_per_second)
     );
     println!("wrote   {}/profiles.csv, {}/summary.json", out.display(), out.display());
-    for warning in s["warnings"]
-        .as_array()
-        .into_iter()
-        .flatten()
-        .filter_map(|w| w.as_str())
-    {
+    for warning in &s.warnings {
         eprintln!("warning: {warning}");
     }
-    if s["chi_err"].is_null() || (s["lambda_err"].is_null() && s["lambda_undefined"].is_null()) {
+    if !s.has_error_bars() {
         eprintln!(
             "warning: no error bars: they need at least 4 sampling blocks in which every bulk bin saw an \
              impurity; sample longer, or give more output.blocks or impurities"

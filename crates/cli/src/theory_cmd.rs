@@ -486,7 +486,7 @@ struct ProfileData {
 
 fn profile_data(p: &ProfileArgs) -> Result<Vec<ProfileData>> {
     let geometry = LtuProfile::new(p.t_ratio, p.h)?;
-    let y = values::linspace(-0.5 * p.h, 0.5 * p.h, p.points as usize);
+    let y = granseg_core::grid::linspace(-0.5 * p.h, 0.5 * p.h, p.points as usize);
     let mut out = Vec::new();
     for (m, case) in points(&p.point)? {
         let chi = chi_or_warn(&m, case);

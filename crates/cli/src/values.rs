@@ -9,7 +9,7 @@ fn parse_with(name: &str, text: &str, check: impl Fn(f64) -> Result<f64, String>
     let mut values = Vec::new();
     for item in text.split(',') {
         let item = item.trim();
-        if item.contains(':') {
+        if granseg_core::grid::is_range(item) {
             values.extend(parse_range(name, item)?);
         } else {
             values.push(parse_number(name, item)?);
@@ -24,43 +24,10 @@ fn parse_number(name: &str, text: &str) -> Result<f64, String> {
     })
 }
 
-/// The most values a range, and the most rows a product of lists, may hold.
-pub const MOST_VALUES: usize = 1_000_000;
+pub use granseg_core::grid::MOST_VALUES;
 
 fn parse_range(name: &str, text: &str) -> Result<Vec<f64>, String> {
-    let parts: Vec<&str> = text.split(':').collect();
-    if parts.len() != 3 {
-        return Err(format!("{name} range '{text}' must be start:end:count"));
-    }
-    let start = parse_number(name, parts[0])?;
-    let end = parse_number(name, parts[1])?;
-    let count: i64 = parts[2]
-        .parse()
-        .map_err(|_| format!("{name} range '{text}': count '{}' is not a whole number", parts[2]))?;
-    if !(1..=MOST_VALUES as i64).contains(&count) {
-        return Err(format!(
-            "{name} range '{text}': count = {count} is outside the allowed range [1, {MOST_VALUES}]"
-        ));
-    }
-    Ok(linspace(start, end, count as usize))
-}
-
-/// `count` equally spaced values from `start` to `end` inclusive (just `start` if count = 1).
-pub fn linspace(start: f64, end: f64, count: usize) -> Vec<f64> {
-    if count == 1 {
-        return vec![start];
-    }
-    (0..count)
-        .map(|i| start + (end - start) * i as f64 / (count - 1) as f64)
-        .collect()
-}
-
-/// `count` log-spaced values from `start` to `end` inclusive.
-pub fn logspace(start: f64, end: f64, count: usize) -> Vec<f64> {
-    linspace(start.ln(), end.ln(), count)
-        .into_iter()
-        .map(f64::exp)
-        .collect()
+    granseg_core::grid::parse_range(text).map_err(|why| format!("{name} range '{text}': {why}"))
 }
 
 /// The values one parameter takes on the command line.
@@ -113,11 +80,5 @@ mod tests {
         assert!(mu("abc").unwrap_err().starts_with("mu = 'abc' is not a number"));
         assert!(omega("-1").unwrap_err().starts_with("omega = -1 is outside"));
         assert!(mu("1:2").unwrap_err().contains("start:end:count"));
-    }
-
-    #[test]
-    fn logspace_ends() {
-        let v = logspace(0.1, 10.0, 3);
-        assert!((v[0] - 0.1).abs() < 1e-15 && (v[1] - 1.0).abs() < 1e-15 && (v[2] - 10.0).abs() < 1e-13);
     }
 }

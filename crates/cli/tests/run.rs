@@ -237,39 +237,112 @@ fn an_interrupted_run_resumes_from_its_checkpoint() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// docs/OUTPUTS.md names every summary.json key (of DSMC and MD runs, and the engine counters)
-/// and every column of profiles.csv and results.csv, so that it cannot fall behind them.
+/// The rows of the first markdown table after `heading` in `doc`: for each, the `names` in
+/// backticks of its first cell and of its other cells.
+fn doc_table(doc: &str, heading: &str) -> Vec<(Vec<String>, Vec<String>)> {
+    let names = |cell: &str| -> Vec<String> { cell.split('`').skip(1).step_by(2).map(String::from).collect() };
+    let after = &doc[doc
+        .find(heading)
+        .unwrap_or_else(|| panic!("docs/OUTPUTS.md has no {heading}"))..];
+    after
+        .lines()
+        .skip_while(|l| !l.starts_with('|'))
+        .take_while(|l| l.starts_with('|'))
+        .skip(2)
+        .map(|row| {
+            let cells: Vec<&str> = row.trim_matches('|').split(" | ").collect();
+            (names(cells[0]), cells[1..].iter().flat_map(|c| names(c)).collect())
+        })
+        .collect()
+}
+
+/// The first-cell names of a table of docs/OUTPUTS.md.
+fn documented(table: &[(Vec<String>, Vec<String>)]) -> std::collections::BTreeSet<String> {
+    table.iter().flat_map(|(keys, _)| keys.iter().cloned()).collect()
+}
+
+/// docs/OUTPUTS.md documents summary.json, profiles.csv and results.csv both ways: every key
+/// and column the program writes is in its table (a nested key in its parent's row), and
+/// every key and column of the tables is written (summary keys by DSMC Case I and II, at
+/// T+ = T− too, and MD runs).
 #[test]
 fn outputs_md_documents_every_key_and_column() {
     let doc = std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../docs/OUTPUTS.md")).unwrap();
-    let documented = |name: &str| doc.contains(&format!("`{name}`"));
+    let summary_doc = doc_table(&doc, "### `DIR/summary.json`");
+    let profiles_doc = doc_table(&doc, "### `DIR/profiles.csv`");
+    let results_doc = doc_table(&doc, "## `granseg sweep");
     let dir = scratch("outputs-doc");
-    let md = tiny_md() + "[md]\nimpurities = 250\n";
-    for (name, text) in [("dsmc", TINY.to_string()), ("md", md)] {
+    let runs = [
+        ("dsmc", TINY.to_string()),
+        ("dsmc-ii", TINY.replace("case = \"I\"", "case = \"II\"")),
+        ("dsmc-isothermal", TINY.replace("t_ratio = 3.0", "t_ratio = 1.0")),
+        ("md", tiny_md() + "[md]\nimpurities = 250\n"),
+    ];
+    let mut written = std::collections::BTreeSet::new();
+    for (name, text) in runs {
         let input = dir.join(format!("{name}.toml"));
         std::fs::write(&input, text).unwrap();
         let out = dir.join(name);
         run_quiet(&input, &out);
         let summary: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-        let counters = summary["engine_counters"].as_object().unwrap();
-        for key in summary.as_object().unwrap().keys().chain(counters.keys()) {
-            assert!(documented(key), "docs/OUTPUTS.md lacks the {name} summary key `{key}`");
+        for (key, value) in summary.as_object().unwrap() {
+            written.insert(key.clone());
+            let row = summary_doc.iter().find(|(keys, _)| keys.contains(key));
+            let Some((_, meaning)) = row else {
+                panic!("docs/OUTPUTS.md lacks the {name} summary key `{key}`")
+            };
+            // The keys of a nested object (or of the objects of a list), one level down; the
+            // input's keys are those of `granseg run --help`.
+            if key == "input" || key == "resolved" {
+                continue;
+            }
+            let mut nested: Vec<&Value> = vec![value];
+            nested.extend(value.as_array().into_iter().flatten());
+            for inner in nested.iter().filter_map(|v| v.as_object()) {
+                for (child, grandchild) in inner {
+                    assert!(
+                        meaning.contains(child),
+                        "docs/OUTPUTS.md's row of `{key}` lacks its key `{child}`"
+                    );
+                    for deeper in grandchild
+                        .as_array()
+                        .into_iter()
+                        .flatten()
+                        .filter_map(|v| v.as_object())
+                    {
+                        for k in deeper.keys() {
+                            assert!(
+                                meaning.contains(k),
+                                "docs/OUTPUTS.md's row of `{key}` lacks `{child}`'s key `{k}`"
+                            );
+                        }
+                    }
+                }
+            }
         }
         let csv = std::fs::read_to_string(out.join("profiles.csv")).unwrap();
         let header = csv.lines().find(|l| !l.starts_with('#')).unwrap();
-        for column in header.split(',') {
-            assert!(
-                documented(column),
-                "docs/OUTPUTS.md lacks the profiles.csv column `{column}`"
-            );
-        }
-    }
-    for column in granseg_sim::sweep::RESULT_COLUMNS {
-        assert!(
-            documented(column),
-            "docs/OUTPUTS.md lacks the results.csv column `{column}`"
+        let columns: std::collections::BTreeSet<String> = header.split(',').map(String::from).collect();
+        assert_eq!(
+            columns,
+            documented(&profiles_doc),
+            "profiles.csv's columns against docs/OUTPUTS.md's table"
         );
     }
+    assert_eq!(
+        written,
+        documented(&summary_doc),
+        "summary.json's keys against docs/OUTPUTS.md's table"
+    );
+    let results: std::collections::BTreeSet<String> = granseg_sim::sweep::RESULT_COLUMNS
+        .iter()
+        .map(|c| c.to_string())
+        .collect();
+    assert_eq!(
+        results,
+        documented(&results_doc),
+        "results.csv's columns against docs/OUTPUTS.md's table"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Config {
-    /// "dsmc" (later also "md").
+    /// "dsmc" or "md".
     pub engine: String,
     /// 2 (disks) or 3 (spheres); default 3.
     #[serde(default = "default_dim", deserialize_with = "whole::required")]
@@ -198,8 +198,32 @@ mod whole {
         d.deserialize_any(Whole(PhantomData))
     }
 
+    /// An optional count: a whole number, or null (JSON's unset, as in a summary's `input`;
+    /// TOML has no null).
+    struct Optional<T>(PhantomData<T>);
+
+    impl<'de, T: TryFrom<u64>> Visitor<'de> for Optional<T> {
+        type Value = Option<T>;
+
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str(Whole::<T>::EXPECTED)
+        }
+
+        fn visit_none<E: de::Error>(self) -> Result<Option<T>, E> {
+            Ok(None)
+        }
+
+        fn visit_unit<E: de::Error>(self) -> Result<Option<T>, E> {
+            Ok(None)
+        }
+
+        fn visit_some<D: Deserializer<'de>>(self, d: D) -> Result<Option<T>, D::Error> {
+            required(d).map(Some)
+        }
+    }
+
     pub fn optional<'de, D: Deserializer<'de>, T: TryFrom<u64>>(d: D) -> Result<Option<T>, D::Error> {
-        required(d).map(Some)
+        d.deserialize_option(Optional(PhantomData))
     }
 }
 

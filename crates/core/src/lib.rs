@@ -10,15 +10,18 @@
 
 pub mod analysis;
 pub mod config;
+pub mod forcing;
+pub mod grid;
 pub mod memory;
 pub mod output;
 pub mod params;
+pub mod random;
 pub mod replica;
 pub mod sampler;
 
 pub use config::Config;
 pub use params::{Engine, FlowCase, ParameterError, Parameters, WallSpeeds};
-pub use replica::{Replica, Snapshot, SnapshotParticle};
+pub use replica::{Counter, Replica, Snapshot, SnapshotParticle};
 pub use sampler::{Block, Geometry};
 
 /// The units statement written into every output file.

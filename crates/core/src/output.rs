@@ -32,29 +32,36 @@ pub fn write_atomically(path: &Path, fill: impl FnOnce(&mut dyn Write) -> io::Re
     }
 }
 
-/// The columns of `profiles.csv`.
-pub const PROFILE_COLUMNS: [&str; 20] = [
-    "y",
-    "n",
-    "u_x",
-    "T",
-    "P_xx",
-    "P_yy",
-    "P_zz",
-    "P_xy",
-    "q_y",
-    "q_y_sampled",
-    "P_yy_flux",
-    "P_xy_flux",
-    "cooling_rate",
-    "forcing_rate",
-    "zeta_star",
-    "n0",
-    "u0_x",
-    "T0",
-    "chi",
-    "in_bulk",
+/// A column of `profiles.csv` (and of Python's `Result.profiles`): its name and its value
+/// in a bin.
+pub type ProfileColumn = (&'static str, fn(&BinProfile) -> f64);
+
+/// The numeric columns of `profiles.csv`, in order; the last column, `in_bulk`, marks the
+/// bins of the bulk region (docs/OUTPUTS.md says what each is).
+pub const PROFILE_COLUMNS: [ProfileColumn; 19] = [
+    ("y", |b| b.y),
+    ("n", |b| b.n),
+    ("u_x", |b| b.u_x),
+    ("T", |b| b.temperature),
+    ("P_xx", |b| b.p_xx),
+    ("P_yy", |b| b.p_yy),
+    ("P_zz", |b| b.p_zz),
+    ("P_xy", |b| b.p_xy),
+    ("q_y", |b| b.q_y),
+    ("q_y_sampled", |b| b.q_y_sampled),
+    ("P_yy_flux", |b| b.p_yy_flux),
+    ("P_xy_flux", |b| b.p_xy_flux),
+    ("cooling_rate", |b| b.cooling_rate),
+    ("forcing_rate", |b| b.forcing_rate),
+    ("zeta_star", |b| b.zeta_star),
+    ("n0", |b| b.n0),
+    ("u0_x", |b| b.u0_x),
+    ("T0", |b| b.t0),
+    ("chi", |b| b.chi),
 ];
+
+/// The column of `profiles.csv` after [`PROFILE_COLUMNS`]: 1 for a bin of the bulk, else 0.
+pub const IN_BULK: &str = "in_bulk";
 
 /// `profiles.csv`: `#` lines (title, version, seed, units, the input TOML as given and
 /// resolved), then one row per bin.
@@ -112,40 +119,21 @@ fn write_profile_rows(
             writeln!(w, "#   {line}")?;
         }
         let mut csv = csv::Writer::from_writer(w);
-        csv.write_record(PROFILE_COLUMNS)?;
+        let names = PROFILE_COLUMNS.iter().map(|&(name, _)| name);
+        csv.write_record(names.chain([IN_BULK]))?;
         for (i, b) in profiles.iter().enumerate() {
             let in_bulk = bulk.is_some_and(|bulk| bulk.contains(&i));
-            let values = [
-                b.y,
-                b.n,
-                b.u_x,
-                b.temperature,
-                b.p_xx,
-                b.p_yy,
-                b.p_zz,
-                b.p_xy,
-                b.q_y,
-                b.q_y_sampled,
-                b.p_yy_flux,
-                b.p_xy_flux,
-                b.cooling_rate,
-                b.forcing_rate,
-                b.zeta_star,
-                b.n0,
-                b.u0_x,
-                b.t0,
-                b.chi,
-            ];
-            let mut record: Vec<String> = values.iter().map(|&v| granseg_theory::number_text(v)).collect();
-            record.push(u8::from(in_bulk).to_string());
-            csv.write_record(&record)?;
+            let values = PROFILE_COLUMNS
+                .iter()
+                .map(|(_, value)| granseg_theory::number_text(value(b)));
+            csv.write_record(values.chain([u8::from(in_bulk).to_string()]))?;
         }
         csv.flush()
     })
 }
 
-/// `summary.json`, from a finished JSON value.
-pub fn write_summary(path: &Path, summary: &serde_json::Value) -> io::Result<()> {
+/// `summary.json` (pretty JSON) of a run's summary.
+pub fn write_summary(path: &Path, summary: &impl serde::Serialize) -> io::Result<()> {
     write_atomically(path, |w| {
         serde_json::to_writer_pretty(&mut *w, summary)?;
         writeln!(w)

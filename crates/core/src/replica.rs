@@ -22,8 +22,8 @@ pub trait Replica: Send {
     fn work(&self) -> f64;
     /// Simulated time in units of λ̄/√(T−/m).
     fn time(&self) -> f64;
-    /// Engine-specific counters for the summary.
-    fn extra(&self) -> Vec<(&'static str, f64)>;
+    /// The engine's own counters, for the summary's `engine_counters`.
+    fn counters(&self) -> Vec<Counter>;
     /// The particles now, for `snapshots.xyz` (engines of real particles only).
     fn snapshot(&self) -> Option<Snapshot> {
         None
@@ -31,6 +31,24 @@ pub trait Replica: Send {
     /// The whole state (RNG included) as bytes, for a checkpoint: the engine's own `restore`
     /// of them goes on exactly as this replica would have.
     fn save(&self) -> Vec<u8>;
+}
+
+/// One of an engine's counters: a count (summed over the replicas) or a size (the same in
+/// every replica), by name.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Counter {
+    Count(&'static str, f64),
+    Size(&'static str, f64),
+}
+
+impl Counter {
+    /// The name, the value, and whether the replicas' values add up.
+    pub fn parts(self) -> (&'static str, f64, bool) {
+        match self {
+            Counter::Count(name, value) => (name, value, true),
+            Counter::Size(name, value) => (name, value, false),
+        }
+    }
 }
 
 /// One particle of a snapshot: kind (0 = gas, 1 = impurity), radius, position and velocity

@@ -9,7 +9,7 @@
 //! For hard particles the collision rate is ∝ σ̂·g, so σ̂ is drawn with density ∝ σ̂·ĝ on the
 //! hemisphere σ̂·ĝ > 0. Only the vector s = (σ̂·g)σ̂ enters.
 
-use crate::random::{uniform, Xoshiro};
+use granseg_core::random::{uniform, Xoshiro};
 use granseg_theory::Dim;
 
 /// s = (σ̂·g)σ̂ for σ̂ drawn with density ∝ σ̂·ĝ.
@@ -77,7 +77,7 @@ pub fn relative(v1: &[f64; 3], v2: &[f64; 3]) -> ([f64; 3], f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::random::stream;
+    use granseg_core::random::stream;
 
     fn energy(v: &[f64; 3], m: f64) -> f64 {
         0.5 * m * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2])

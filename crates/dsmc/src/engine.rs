@@ -7,20 +7,21 @@
 //!    candidate pairs, each accepted with probability g/g_max;
 //! 4. impurity–gas collisions, the same scheme with N0_c·N_c pairs and the impurity's
 //!    cross-section ((1+ω)/2)^{d−1}; the gas does not feel them (Boltzmann–Lorentz);
-//! 5. Case I: Gaussian kicks of variance s_c² = ξ_c²Δt per velocity component for every
-//!    particle of cell c, both species alike, with s_c² = 2L̄_c/(d N̄_c) set by running
-//!    averages (memory `forcing_memory` steps) of the gas energy L_c lost there per step and
-//!    of its occupation N_c: the energy injected in each cell equals, on time average, the
-//!    energy the gas lost there;
+//! 5. Case I: the white noise of `granseg_core::forcing`, a kick every step, each collision
+//!    cell a slab: Gaussian kicks of variance s_c² = ξ_c²Δt per velocity component for every
+//!    particle of cell c, both species alike, with s_c² = 2L̄_c/(d N̄_c) from running averages
+//!    (memory `forcing_memory` steps) of the gas energy lost there per step and of its
+//!    occupation;
 //! 6. sampling at mid-flight positions y + v_yΔt/2 (the velocities of the coming flight).
 //!
 //! Units: λ̄ = 1 (so n̄σ^{d−1} is [`Dim::mean_free_path_factor`]), T− = 1, m = 1; the
 //! candidate rate per pair is k = σ_T n̄ h/(N Δy_c) = cells/(√2 N) for both d = 2 and 3.
 
 use crate::collision::{gas_pair, impact, relative, tracer};
-use crate::random::{below, normal, stream, uniform, Xoshiro};
 use crate::walls::Wall;
-use granseg_core::{Block, FlowCase, Parameters, WallSpeeds};
+use granseg_core::forcing::{self, WhiteNoise};
+use granseg_core::random::{below, normal, stream, uniform, Xoshiro};
+use granseg_core::{Block, FlowCase, Parameters};
 use granseg_theory::{Dim, LtuProfile};
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -103,16 +104,6 @@ impl Species {
 /// Steps between two reorderings of the particle arrays by cell.
 const REORDER_EVERY: u64 = 16;
 
-/// Running averages behind the Case I forcing.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-struct Forcing {
-    memory: f64,
-    /// L̄_c: gas energy lost per step in cell c.
-    loss: Vec<f64>,
-    /// N̄_c: gas particles in cell c.
-    count: Vec<f64>,
-}
-
 /// The constants of the free flight.
 #[derive(Debug, Clone, Copy)]
 struct Flight {
@@ -147,7 +138,8 @@ pub struct Dsmc {
     g_max0: Vec<f64>,
     remainder: Vec<f64>,
     remainder0: Vec<f64>,
-    forcing: Option<Forcing>,
+    /// Case I: the white noise's running averages, per cell (a kick every step).
+    forcing: Option<WhiteNoise>,
     bottom: Wall,
     top: Wall,
     rng: Xoshiro,
@@ -166,11 +158,7 @@ impl Dsmc {
     pub fn new(params: &Parameters, replica: usize) -> Self {
         let rng = stream(params.seed, replica);
         let m = &params.mechanics;
-        let (u_plus, u_minus) = match params.walls {
-            WallSpeeds::AtRest => (0.0, 0.0),
-            WallSpeeds::Fixed { u_plus, u_minus } => (u_plus, u_minus),
-            WallSpeeds::Calibrated { initial_difference } => (0.5 * initial_difference, -0.5 * initial_difference),
-        };
+        let (u_plus, u_minus) = params.walls.initial();
         let cells = params.dsmc.cells;
         let h = params.h;
         let mut engine = Dsmc {
@@ -220,7 +208,7 @@ impl Dsmc {
     }
 
     /// Running averages started at the theory's noise intensity ξ²(y) (FORMULAS.md sec. 5).
-    fn initial_forcing(&self, params: &Parameters, start: &InitialProfile) -> Forcing {
+    fn initial_forcing(&self, params: &Parameters, start: &InitialProfile) -> WhiteNoise {
         let count = self.cells_occupation();
         let d = self.dim.d();
         let loss = (0..self.cells)
@@ -230,11 +218,7 @@ impl Dsmc {
                 0.5 * d * xi2 * self.dt * count[c]
             })
             .collect();
-        Forcing {
-            memory: params.dsmc.forcing_memory as f64,
-            loss,
-            count,
-        }
+        WhiteNoise::new(params.dsmc.forcing_memory as f64, loss, count)
     }
 
     fn cells_occupation(&self) -> Vec<f64> {
@@ -419,24 +403,8 @@ impl Dsmc {
     /// Case I white-noise kicks (step 5 of the module doc).
     fn force(&mut self, block: Option<&mut Block>, weight: f64) {
         let Some(forcing) = self.forcing.as_mut() else { return };
-        let d = self.dim.d();
-        let decay = 1.0 / forcing.memory;
         let occupation = self.gas.start.windows(2).map(|w| f64::from(w[1] - w[0]));
-        let sd: Vec<f64> = forcing
-            .loss
-            .iter_mut()
-            .zip(forcing.count.iter_mut())
-            .zip(self.cell_loss.iter().zip(occupation))
-            .map(|((loss, count), (&lost, occupied))| {
-                *loss += decay * (lost - *loss);
-                *count += decay * (occupied - *count);
-                if *count > 0.0 {
-                    (2.0 * *loss / (d * *count)).max(0.0).sqrt()
-                } else {
-                    0.0
-                }
-            })
-            .collect();
+        let sd = forcing.update(&self.cell_loss, occupation, self.dim.d());
         let components = self.dim.get() as usize;
         kick(&mut self.gas, &sd, components, &mut self.rng, block, weight);
         kick(&mut self.impurities, &sd, components, &mut self.rng, None, weight);
@@ -460,14 +428,7 @@ impl Dsmc {
 /// energy gained is added to its forcing profile.
 fn kick(sp: &mut Species, sd: &[f64], components: usize, rng: &mut Xoshiro, mut block: Option<&mut Block>, w: f64) {
     for i in 0..sp.len() {
-        let s = sd[sp.cell[i] as usize];
-        let v = &mut sp.v[i];
-        let mut gain = 0.0;
-        for vk in v.iter_mut().take(components) {
-            let dv = s * normal(rng);
-            gain += *vk * dv + 0.5 * dv * dv;
-            *vk += dv;
-        }
+        let gain = forcing::kick(&mut sp.v[i], sd[sp.cell[i] as usize], components, rng);
         if let Some(b) = block.as_deref_mut() {
             let bin = b.geometry.bin(sp.y[i]);
             b.forcing[bin] += sp.mass * gain * w;
@@ -647,8 +608,8 @@ impl granseg_core::Replica for Dsmc {
     fn time(&self) -> f64 {
         self.time
     }
-    fn extra(&self) -> Vec<(&'static str, f64)> {
-        vec![("steps", self.steps as f64)]
+    fn counters(&self) -> Vec<granseg_core::Counter> {
+        vec![granseg_core::Counter::Count("steps", self.steps as f64)]
     }
     fn save(&self) -> Vec<u8> {
         postcard::to_stdvec(self).expect("a DSMC replica always serialises")

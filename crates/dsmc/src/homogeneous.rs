@@ -3,7 +3,7 @@
 //! 1/(σ^{d−1}λ̄), so that the mean free path is λ̄ = 1.
 
 use crate::collision::{gas_pair, impact, relative, tracer};
-use crate::random::{below, normal, stream, uniform, Xoshiro};
+use granseg_core::random::{below, normal, stream, uniform, Xoshiro};
 use granseg_theory::{Dim, Mechanics};
 
 /// Gas and impurities in one homogeneous cell.

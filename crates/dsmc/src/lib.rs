@@ -12,7 +12,6 @@
 pub mod collision;
 pub mod engine;
 pub mod homogeneous;
-mod random;
 pub mod walls;
 
 pub use engine::Dsmc;

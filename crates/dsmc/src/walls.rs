@@ -1,7 +1,7 @@
 //! Diffuse (thermal) walls: a particle that hits a wall leaves with the wall's flux-weighted
 //! Maxwellian for its own mass, at the wall's temperature and moving with the wall along x.
 
-use crate::random::{normal, uniform_open0, Xoshiro};
+use granseg_core::random::{normal, uniform_open0, Xoshiro};
 use granseg_theory::Dim;
 
 /// One wall: temperature (units of T−) and speed along x (units of √(T−/m)).
@@ -32,7 +32,7 @@ impl Wall {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::random::stream;
+    use granseg_core::random::stream;
 
     #[test]
     fn emitted_flux_carries_the_wall_temperature() {

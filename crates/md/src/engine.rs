@@ -34,6 +34,7 @@
 //! free paths λ̄ (as the DSMC engine gives them).
 
 use crate::calendar::EventCalendar;
+use granseg_core::forcing::{self, WhiteNoise};
 use granseg_core::Block;
 use granseg_theory::Dim;
 use rand::SeedableRng;
@@ -390,8 +391,9 @@ pub struct Md {
     virial: f64,
     next_sample: f64,
     next_kick: f64,
-    kick_loss: Vec<f64>,
-    kick_count: Vec<f64>,
+    /// Case I: the white noise's running averages, per layer of cells along y.
+    noise: Option<WhiteNoise>,
+    /// The gas energy lost in each layer of cells since the last kick.
     pending_loss: Vec<f64>,
 }
 
@@ -544,8 +546,9 @@ impl Md {
             virial: 0.0,
             next_sample: f64::INFINITY,
             next_kick: setup.kicks.map_or(f64::INFINITY, |k| k.interval),
-            kick_loss: vec![0.0; cells[1]],
-            kick_count: vec![0.0; cells[1]],
+            noise: setup
+                .kicks
+                .map(|k| WhiteNoise::new(k.memory, vec![0.0; cells[1]], vec![0.0; cells[1]])),
             pending_loss: vec![0.0; cells[1]],
             setup,
         };
@@ -1387,29 +1390,16 @@ impl Md {
             self.sync(i, block);
         }
         let d = self.dims();
-        let slabs = self.cells[1];
-        let mut occupied = vec![0.0; slabs];
+        let mut occupied = vec![0.0; self.cells[1]];
         for p in self.p.iter().filter(|p| p.kind == 0) {
             occupied[self.slab_of(p.r[1])] += 1.0;
         }
-        let decay = 1.0 / kicks.memory;
-        let mut sd = vec![0.0; slabs];
-        for s in 0..slabs {
-            self.kick_loss[s] += decay * (self.pending_loss[s] - self.kick_loss[s]);
-            self.kick_count[s] += decay * (occupied[s] - self.kick_count[s]);
-            self.pending_loss[s] = 0.0;
-            if self.kick_count[s] > 0.0 {
-                sd[s] = (2.0 * self.kick_loss[s] / (d as f64 * self.kick_count[s])).sqrt();
-            }
-        }
+        let noise = self.noise.as_mut().expect("kicks have their noise");
+        let sd = noise.update(&self.pending_loss, occupied.into_iter(), d as f64);
+        self.pending_loss.fill(0.0);
         for i in 0..n {
             let s = sd[self.slab_of(self.p[i].r[1])];
-            let mut gain = 0.0;
-            for k in 0..d {
-                let dv = s * normal(&mut self.rng);
-                gain += self.p[i].v[k] * dv + 0.5 * dv * dv;
-                self.p[i].v[k] += dv;
-            }
+            let gain = forcing::kick(&mut self.p[i].v, s, d, &mut self.rng);
             self.count[i] = self.count[i].wrapping_add(1);
             if self.p[i].kind == 0 {
                 if let Some(b) = block.as_deref_mut() {
@@ -1602,16 +1592,12 @@ impl Md {
     /// Replica `replica` of a slab run: φ, h in mean free paths, walls at T− = 1 and T+,
     /// kicks for Case I; times of the input (in mean free times τ̄) converted to σ units.
     pub fn from_params(params: &granseg_core::Parameters, replica: usize) -> Result<Self, MdError> {
-        use granseg_core::{FlowCase, WallSpeeds};
+        use granseg_core::FlowCase;
         let md = &params.md;
         let m = &params.mechanics;
         let lambda = md.mean_free_path(m.dim);
         let tau = lambda / granseg_core::params::mean_speed_cold();
-        let (u_plus, u_minus) = match params.walls {
-            WallSpeeds::AtRest => (0.0, 0.0),
-            WallSpeeds::Fixed { u_plus, u_minus } => (u_plus, u_minus),
-            WallSpeeds::Calibrated { initial_difference } => (0.5 * initial_difference, -0.5 * initial_difference),
-        };
+        let (u_plus, u_minus) = params.walls.initial();
         Md::new(MdSetup {
             dim: m.dim,
             gas: params.particles,
@@ -1685,17 +1671,18 @@ impl granseg_core::Replica for Md {
     fn time(&self) -> f64 {
         self.now / self.setup.mean_free_path
     }
-    fn extra(&self) -> Vec<(&'static str, f64)> {
+    fn counters(&self) -> Vec<granseg_core::Counter> {
+        use granseg_core::Counter::{Count, Size};
         vec![
-            ("events", self.events as f64),
-            ("tc_collisions", self.tc_collisions as f64),
+            Count("events", self.events as f64),
+            Count("tc_collisions", self.tc_collisions as f64),
             // In σ, unlike the summary's lengths in mean free paths: the names say so.
-            ("box_x_sigma", self.length[0]),
-            ("box_y_sigma", self.length[1]),
-            ("box_z_sigma", self.length[2]),
-            ("cells_x", self.cells[0] as f64),
-            ("cells_y", self.cells[1] as f64),
-            ("cells_z", self.cells[2] as f64),
+            Size("box_x_sigma", self.length[0]),
+            Size("box_y_sigma", self.length[1]),
+            Size("box_z_sigma", self.length[2]),
+            Size("cells_x", self.cells[0] as f64),
+            Size("cells_y", self.cells[1] as f64),
+            Size("cells_z", self.cells[2] as f64),
         ]
     }
     fn snapshot(&self) -> Option<granseg_core::Snapshot> {

@@ -10,9 +10,7 @@
 //! run of the same version and input resumes from it.
 
 use crate::run::Round;
-use granseg_core::{output, Block, Engine, Parameters, Replica, Snapshot};
-use granseg_dsmc::Dsmc;
-use granseg_md::Md;
+use granseg_core::{output, Block, Parameters, Replica, Snapshot};
 use serde::{Deserialize, Serialize};
 use std::io::ErrorKind;
 use std::path::{Path, PathBuf};
@@ -20,7 +18,7 @@ use std::time::Duration;
 
 /// The layout of the saved state: raise it with every change to what an engine or the run
 /// saves, so that an older checkpoint is refused by name rather than misread.
-const FORMAT: u32 = 1;
+const FORMAT: u32 = 2;
 
 /// The granseg version and checkpoint format a checkpoint is written with.
 fn written_by() -> String {
@@ -218,12 +216,7 @@ impl Checkpoint {
         let replicas = saved
             .replicas
             .iter()
-            .map(|bytes| -> Result<Box<dyn Replica>, postcard::Error> {
-                Ok(match params.engine {
-                    Engine::Dsmc => Box::new(Dsmc::restore(bytes)?),
-                    Engine::Md => Box::new(Md::restore(bytes)?),
-                })
-            })
+            .map(|bytes| crate::engines::restore(params.engine, bytes))
             .collect::<Result<Replicas, _>>()
             .map_err(|e| self.unreadable(e))?;
         Ok(Some((saved.progress, replicas)))

@@ -1,4 +1,3 @@
-#![recursion_limit = "256"]
 //! Runs a simulation: the replicas of the engine on all cores, the Case II wall-speed
 //! calibration, the sampling blocks, the merge, the analysis and the summary.
 //!
@@ -6,8 +5,11 @@
 //! in order, so the numbers do not depend on the number of threads.
 
 pub mod checkpoint;
+mod engines;
 mod run;
+pub mod summary;
 pub mod sweep;
 
 pub use checkpoint::{Checkpoint, CheckpointError, Stage};
 pub use run::{run, Observer, Outcome, Run, RunError};
+pub use summary::Summary;

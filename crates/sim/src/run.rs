@@ -1,11 +1,9 @@
 use crate::checkpoint::{Checkpoint, CheckpointError, Progress, Stage};
-use granseg_core::analysis::{self, merge, Analysis, AnalysisError, BinProfile, Context, EnergyBalance, Spread};
-use granseg_core::{Block, Engine, FlowCase, Geometry, Parameters, Replica, Snapshot, WallSpeeds};
-use granseg_dsmc::Dsmc;
-use granseg_md::{Md, MdError};
-use granseg_theory::{cooling, GasShear};
+use crate::summary::{Finished, Summary};
+use granseg_core::analysis::{self, merge, Analysis, AnalysisError, BinProfile, Context, EnergyBalance};
+use granseg_core::{Block, Geometry, Parameters, Replica, Snapshot, WallSpeeds};
+use granseg_md::MdError;
 use rayon::prelude::*;
-use serde_json::{json, Value};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
@@ -62,153 +60,10 @@ pub enum RunError {
     },
 }
 
-/// Case II: a warning if the bulk's viscous heating and collisional cooling differ by more
-/// than 10% (and by more than three standard errors): the bulk is then not the steady
-/// uniform-heat-flux state that the theory's χ and Λ describe (wall speeds given by hand that
-/// are too slow or too fast).
-fn imbalance_warning(summary: &Value, params: &Parameters) -> Option<String> {
-    let balance = &summary["energy_balance"];
-    let imbalance = balance["relative_imbalance"].as_f64()?;
-    let err = balance["relative_imbalance_err"].as_f64().unwrap_or(0.0);
-    if imbalance.abs() <= 0.1 || imbalance.abs() <= 3.0 * err {
-        return None;
-    }
-    Some(format!(
-        "the bulk's viscous heating and collisional cooling differ by {:.0}% (energy_balance.relative_imbalance = \
-         {imbalance:.3}): it is not the uniform-heat-flux state of the Case II theory; {}",
-        100.0 * imbalance.abs(),
-        calibration_remedy(params)
-    ))
-}
-
-/// One flatness check of the uniform-heat-flux state: the profile, its summary key, its bulk
-/// spread, the spread it must exceed to be called uneven, and what to do about it.
-struct FlatCheck {
-    name: &'static str,
-    key: &'static str,
-    spread: Spread,
-    least: f64,
-    remedy: String,
-}
-
-/// The bulk profiles that the uniform-heat-flux state holds constant: q_y within 5% (the
-/// theory's state has it uniform; not checked without a temperature difference), P_yy within
-/// 1% (momentum balance: constant in any steady state), in Case II also P_xy within 1%.
-fn flat_checks(a: &Analysis, summary: &Value, params: &Parameters) -> Vec<FlatCheck> {
-    let not_steady = "the run has not reached its steady state: lengthen run.warmup".to_string();
-    let mut checks = vec![FlatCheck {
-        name: "P_yy",
-        key: "pyy",
-        spread: a.p_yy,
-        least: 0.01,
-        remedy: not_steady.clone(),
-    }];
-    if params.t_ratio != 1.0 {
-        let balance = &summary["energy_balance"];
-        let why = match (
-            balance["relative_imbalance"].as_f64(),
-            balance["relative_imbalance_err"].as_f64(),
-        ) {
-            (Some(x), Some(err)) => format!(
-                "the bulk's viscous heating and collisional cooling differ by {:.1}% ± {:.1}% \
-                 (energy_balance.relative_imbalance): {}",
-                100.0 * x,
-                100.0 * err,
-                calibration_remedy(params)
-            ),
-            _ => "the run may not have reached its steady state: lengthen run.warmup".to_string(),
-        };
-        checks.push(FlatCheck {
-            name: "q_y",
-            key: "heat_flux",
-            spread: a.heat_flux,
-            least: 0.05,
-            remedy: format!(
-                "it is not the uniform-heat-flux state of the theory, whose chi and Lambda it need not share; {why}"
-            ),
-        });
-    }
-    if params.case == FlowCase::II {
-        checks.push(FlatCheck {
-            name: "P_xy",
-            key: "pxy",
-            spread: a.p_xy,
-            least: 0.01,
-            remedy: not_steady,
-        });
-    }
-    checks
-}
-
-/// What brings a Case II bulk's heating and cooling together.
-fn calibration_remedy(params: &Parameters) -> &'static str {
-    match params.walls {
-        WallSpeeds::Fixed { .. } => "leave geometry.u_plus and u_minus unset to have them calibrated",
-        _ => "a longer run.warmup gives the wall-speed calibration more time to balance them",
-    }
-}
-
-/// `<key>_flat` for every profile the summary has: true, false (a spread above its least and
-/// three times its noise), or null (not checked here, or a large spread of unknown noise).
-fn flatness(checks: &[FlatCheck], summary: &mut Value) {
-    for key in ["heat_flux", "pyy", "pxy"] {
-        summary[format!("{key}_flat")] = Value::Null;
-    }
-    for c in checks {
-        summary[format!("{}_flat", c.key)] = json!(c.spread.not_flat(c.least).map(|uneven| !uneven));
-    }
-}
-
-/// A warning for each profile of `checks` that is not flat, and one for those whose large
-/// spread cannot be judged (their noise unknown).
-fn flatness_warnings(checks: &[FlatCheck]) -> Vec<String> {
-    let mut warnings = Vec::new();
-    let mut unjudged = Vec::new();
-    for c in checks {
-        let s = c.spread;
-        match s.not_flat(c.least) {
-            Some(false) => {}
-            Some(true) => warnings.push(format!(
-                "{} varies over the bulk by {:.1}% ({}_spread = {:.3}, {:.1} times the {:.3} its noise alone would give): {}",
-                c.name,
-                100.0 * s.spread,
-                c.key,
-                s.spread,
-                s.spread / s.noise,
-                s.noise,
-                c.remedy
-            )),
-            None => unjudged.push(format!("{} by {:.1}%", c.name, 100.0 * s.spread)),
-        }
-    }
-    if !unjudged.is_empty() {
-        warnings.push(format!(
-            "{} over the bulk, more than a flat profile may, but with fewer than 4 batches of sampling blocks \
-             the noise is unknown: give more output.blocks or run.replicas to tell noise from an uneven profile",
-            unjudged.join(" and ") + if unjudged.len() == 1 { " varies" } else { " vary" }
-        ));
-    }
-    warnings
-}
-
-/// Peak memory per simulated particle (gas and impurities) and replica, in bytes: the peak
-/// resident size of one-replica runs of 5·10^5 and 10^6 gas particles (d = 3, Case I, the
-/// default impurities), 183 and 590 bytes per gas particle for DSMC and MD, per particle
-/// rounded up.
-fn bytes_per_particle(engine: Engine) -> u64 {
-    match engine {
-        Engine::Dsmc => 125,
-        Engine::Md => 600,
-    }
-}
-
 /// About how much memory the run's replicas hold at once.
 fn memory_needed(params: &Parameters) -> f64 {
-    let impurities = match params.engine {
-        Engine::Dsmc => params.dsmc.impurities,
-        Engine::Md => params.md.impurities,
-    };
-    (bytes_per_particle(params.engine) * (params.particles + impurities) as u64) as f64 * params.replicas as f64
+    let e = params.engine;
+    (e.bytes_per_particle() * (params.particles + e.impurities(params)) as u64) as f64 * params.replicas as f64
 }
 
 /// Refuse, before allocating, a run that would not fit in the free memory (instead of an abort
@@ -224,11 +79,8 @@ fn check_memory(params: &Parameters) -> Result<(), RunError> {
     Err(RunError::TooLarge {
         particles: params.particles,
         replicas: params.replicas,
-        engine: match params.engine {
-            Engine::Dsmc => "DSMC",
-            Engine::Md => "MD",
-        },
-        per_particle: bytes_per_particle(params.engine),
+        engine: params.engine.label(),
+        per_particle: params.engine.bytes_per_particle(),
         needed,
         available: available as f64,
     })
@@ -261,7 +113,7 @@ const CALIBRATION_NOT_KEPT: &str =
 #[derive(Debug, Clone)]
 pub struct Outcome {
     pub analysis: Analysis,
-    pub summary: Value,
+    pub summary: Summary,
     /// Frames of replica 0 for `snapshots.xyz` (if `output.snapshots`).
     pub snapshots: Vec<Snapshot>,
 }
@@ -269,9 +121,9 @@ pub struct Outcome {
 /// One calibration round of the Case II wall speed.
 #[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
 pub(crate) struct Round {
-    difference: f64,
-    balance: EnergyBalance,
-    error: f64,
+    pub difference: f64,
+    pub balance: EnergyBalance,
+    pub error: f64,
 }
 
 struct Driver<'a> {
@@ -313,8 +165,9 @@ impl Driver<'_> {
     }
 
     fn set_difference(&mut self, difference: f64) {
+        let (u_plus, u_minus) = WallSpeeds::split(difference);
         for e in &mut self.engines {
-            e.set_wall_speeds(0.5 * difference, -0.5 * difference);
+            e.set_wall_speeds(u_plus, u_minus);
         }
     }
 
@@ -422,12 +275,7 @@ impl<'a> Run<'a> {
     fn build(params: &'a Parameters) -> Result<Self, RunError> {
         let engines = (0..params.replicas)
             .into_par_iter()
-            .map(|r| -> Result<Box<dyn Replica>, RunError> {
-                Ok(match params.engine {
-                    Engine::Dsmc => Box::new(Dsmc::new(params, r)),
-                    Engine::Md => Box::new(Md::from_params(params, r)?),
-                })
-            })
+            .map(|r| -> Result<Box<dyn Replica>, RunError> { Ok(crate::engines::build(params, r)?) })
             .collect::<Result<Vec<_>, _>>()?;
         Ok(Run {
             params,
@@ -614,173 +462,22 @@ fn execute(run: Run, observer: &dyn Observer) -> Result<Outcome, RunError> {
         profiles: analysis::profiles(&merged, &ctx),
     })?;
     let wall_seconds = before + start.elapsed().as_secs_f64();
-    let summary = summary(
+    let summary = Finished {
         params,
-        &driver,
-        &analysis,
-        &merged,
-        &blocks,
-        &progress.rounds,
+        replicas: &driver.engines,
+        ctx: &ctx,
+        analysis: &analysis,
+        merged: &merged,
+        blocks: &blocks,
+        rounds: &progress.rounds,
         wall_seconds,
-    );
+    }
+    .summary();
     Ok(Outcome {
         analysis,
         summary,
         snapshots: progress.snapshots,
     })
-}
-
-/// Why a run at T+ = T− has no Λ (`summary.json`'s `lambda_undefined`).
-pub const LAMBDA_UNDEFINED: &str = "T+ = T- (t_ratio = 1): no temperature gradient, so no thermal diffusion to \
-measure; chi is the homogeneous state's";
-
-fn finite(x: f64) -> Value {
-    if x.is_finite() {
-        json!(x)
-    } else {
-        Value::Null
-    }
-}
-
-fn summary(
-    params: &Parameters,
-    driver: &Driver,
-    a: &Analysis,
-    merged: &Block,
-    blocks: &[Block],
-    rounds: &[Round],
-    wall_seconds: f64,
-) -> Value {
-    let m = &params.mechanics;
-    let theory_case = params.case.theory_case(m.alpha);
-    let theory = theory_case.and_then(|case| {
-        let chi = granseg_theory::chi(m, case).ok()?;
-        Some(json!({
-            "case": case.name(),
-            "chi": chi,
-            "lambda": granseg_theory::lambda_at(m, chi),
-            "lambda_at_measured_chi": a.chi.is_finite().then(|| granseg_theory::lambda_at(m, a.chi)),
-        }))
-    });
-    let collisions: u64 = driver.engines.iter().map(|e| e.collisions()).sum();
-    let impurity_collisions: u64 = driver.engines.iter().map(|e| e.impurity_collisions()).sum();
-    let work: f64 = driver.engines.iter().map(|e| e.work()).sum();
-    let mut extra = serde_json::Map::new();
-    for e in &driver.engines {
-        for (k, v) in e.extra() {
-            let entry = extra.entry(k).or_insert(json!(0.0));
-            if k.starts_with("box_") || k.starts_with("cells_") {
-                *entry = json!(v);
-            } else {
-                *entry = json!(entry.as_f64().unwrap_or(0.0) + v);
-            }
-        }
-    }
-    let (work_name, rate_name) = match params.engine {
-        Engine::Dsmc => ("particle_steps", "particle_steps_per_second"),
-        Engine::Md => ("events", "events_per_second"),
-    };
-    let (u_plus, u_minus) = driver.engines[0].wall_speeds();
-    let energy_balance = (params.case == FlowCase::II).then(|| {
-        let whole = analysis::energy_balance(merged, &driver.ctx, &a.bulk);
-        let diffs: Vec<f64> = blocks
-            .iter()
-            .map(|b| {
-                let e = analysis::energy_balance(b, &driver.ctx, &a.bulk);
-                (e.heating - e.cooling) / whole.cooling
-            })
-            .collect();
-        json!({
-            "heating": whole.heating, "cooling": whole.cooling,
-            "relative_imbalance": whole.imbalance(),
-            "relative_imbalance_err": finite(analysis::mean_and_standard_error(&diffs).1),
-            "calibration_rounds": rounds.iter().map(|r| json!({
-                "u_difference": r.difference, "heating": r.balance.heating, "cooling": r.balance.cooling,
-                "imbalance_err": r.error})).collect::<Vec<_>>(),
-        })
-    });
-    let mut summary = json!({
-        "granseg_version": env!("CARGO_PKG_VERSION"),
-        "engine": params.engine.name(),
-        "case": params.case.name(),
-        "dim": m.dim.get(),
-        "seed": params.seed,
-        "units": granseg_core::UNITS,
-        "input": params.config,
-        "resolved": params.resolved(),
-        "chi": finite(a.chi),
-        "chi_err": finite(a.chi_err),
-        "lambda": finite(a.lambda),
-        "lambda_err": finite(a.lambda_err),
-        "lambda_whole": finite(a.lambda_whole),
-        "lambda_bulk_minus_whole": finite((a.lambda - a.lambda_whole).abs()),
-        "theory": theory,
-        "heat_flux": finite(a.heat_flux.mean),
-        "heat_flux_spread": finite(a.heat_flux.spread),
-        "heat_flux_spread_noise": finite(a.heat_flux.noise),
-        "pyy": finite(a.p_yy.mean),
-        "pyy_spread": finite(a.p_yy.spread),
-        "pyy_spread_noise": finite(a.p_yy.noise),
-        "pxy": finite(a.p_xy.mean),
-        "pxy_spread": finite(a.p_xy.spread),
-        "pxy_spread_noise": finite(a.p_xy.noise),
-        "a_star": finite(a.a_star),
-        "a_star_theory": (params.case == FlowCase::II).then(|| GasShear::new(m).a_star),
-        "zeta_star": finite(a.zeta_star),
-        "zeta_star_theory": cooling::zeta_star(m),
-        "t32_slope": finite(a.t32_slope),
-        "t32_residual": finite(a.t32_residual),
-        "bulk": {"exclusion": a.bulk.exclusion, "y_min": a.bulk.y_min, "y_max": a.bulk.y_max,
-                 "bins": a.bulk.last - a.bulk.first + 1},
-        "sensitivity": a.sensitivity.iter().map(|(x, c, l)| json!({"exclusion": x, "chi": c, "lambda": l})).collect::<Vec<_>>(),
-        "local_lambda": a.local_lambda.iter().map(|(y, l)| json!({"y": y, "lambda": l})).collect::<Vec<_>>(),
-        "blocks": a.blocks_used,
-        "energy_balance": energy_balance,
-        "u_plus": u_plus,
-        "u_minus": u_minus,
-        "particles": params.particles,
-        "impurities": match params.engine { Engine::Dsmc => params.dsmc.impurities, Engine::Md => params.md.impurities },
-        "replicas": params.replicas,
-        "simulated_time": driver.engines[0].time(),
-        "collisions": collisions,
-        "impurity_collisions": impurity_collisions,
-        "wall_seconds": wall_seconds,
-        "collisions_per_second": collisions as f64 / wall_seconds,
-        "engine_counters": extra,
-    });
-    if params.t_ratio == 1.0 {
-        // Λ = −d ln(n0/n)/d ln T: without a temperature gradient there is nothing to measure
-        // (the fit's slope is of noise over noise, its blocking error meaningless).
-        for key in ["lambda", "lambda_err", "lambda_whole", "lambda_bulk_minus_whole"] {
-            summary[key] = Value::Null;
-        }
-        for entry in ["sensitivity", "local_lambda"] {
-            for point in summary[entry].as_array_mut().into_iter().flatten() {
-                point["lambda"] = Value::Null;
-            }
-        }
-        summary["lambda_undefined"] = json!(LAMBDA_UNDEFINED);
-    }
-    let checks = flat_checks(a, &summary, params);
-    flatness(&checks, &mut summary);
-    let warnings: Vec<String> = imbalance_warning(&summary, params)
-        .into_iter()
-        .chain(flatness_warnings(&checks))
-        .collect();
-    summary["warnings"] = json!(warnings);
-    summary[work_name] = json!(work);
-    summary[rate_name] = json!(work / wall_seconds);
-    if params.engine == Engine::Dsmc {
-        summary["cells"] = json!(params.dsmc.cells);
-        summary["time_step"] = json!(params.dsmc.time_step);
-        summary["time_step_mean_free_times"] = json!(params.dsmc.time_step_mft);
-    }
-    if params.engine == Engine::Md {
-        summary["packing_fraction"] = json!(params.md.phi);
-        // The MD runs do work in events; give the DSMC-named key too, for uniform tables.
-        summary["particle_steps_per_second"] = Value::Null;
-    }
-    summary
 }
 
 #[cfg(test)]

@@ -19,6 +19,7 @@
 //! ...
 //! ```
 
+use crate::summary::{PointName, Stamp, Summary};
 use granseg_core::{output, Config, Parameters};
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -92,31 +93,9 @@ pub const MOST_JOBS: usize = 1024;
 fn values(key: &str, v: &toml::Value) -> Result<Vec<toml::Value>, SweepError> {
     match v {
         toml::Value::Array(items) => Ok(items.clone()),
-        toml::Value::String(s) if s.split(':').count() == 3 => {
-            let parts: Vec<&str> = s.split(':').collect();
-            let bad = || {
-                SweepError(format!(
-                    "sweep.vary.\"{key}\" = \"{s}\": a range is start:end:count with count in [1, {MOST_POINTS}]"
-                ))
-            };
-            let (a, b): (f64, f64) = (
-                parts[0].trim().parse().map_err(|_| bad())?,
-                parts[1].trim().parse().map_err(|_| bad())?,
-            );
-            let n: usize = parts[2].trim().parse().map_err(|_| bad())?;
-            if n == 0 || n > MOST_POINTS {
-                return Err(bad());
-            }
-            Ok((0..n)
-                .map(|i| {
-                    toml::Value::Float(if n == 1 {
-                        a
-                    } else {
-                        a + (b - a) * i as f64 / (n - 1) as f64
-                    })
-                })
-                .collect())
-        }
+        toml::Value::String(s) if granseg_core::grid::is_range(s) => granseg_core::grid::parse_range(s)
+            .map(|values| values.into_iter().map(toml::Value::Float).collect())
+            .map_err(|why| SweepError(format!("sweep.vary.\"{key}\" = \"{s}\": {why}"))),
         other => Ok(vec![other.clone()]),
     }
 }
@@ -352,7 +331,10 @@ fn run_point(
         }
     };
     let mut summary = outcome.summary;
-    summary["point"] = serde_json::json!({"id": point.id, "label": point.label});
+    summary.point = Some(PointName {
+        id: point.id.clone(),
+        label: point.label.clone(),
+    });
     let tmp = dir.join("points").join(format!(".{}.tmp", point.id));
     let _ = std::fs::remove_dir_all(&tmp);
     std::fs::create_dir_all(&tmp)?;
@@ -375,9 +357,8 @@ pub fn other_version_points<'a>(points: &'a [Point], dir: &Path) -> Vec<(&'a Poi
     points
         .iter()
         .filter_map(|p| {
-            let summary = finished(p, dir)?;
-            let version = summary["granseg_version"].as_str().unwrap_or("(unknown)");
-            (version != ours).then(|| (p, version.to_string()))
+            let version = stamp(p, dir)?.granseg_version.unwrap_or_else(|| "(unknown)".into());
+            (version != ours).then_some((p, version))
         })
         .collect()
 }
@@ -430,9 +411,19 @@ fn refuse_other_version_checkpoints(points: &[Point], dir: &Path) -> Result<(), 
     )))
 }
 
-fn finished(point: &Point, dir: &Path) -> Option<serde_json::Value> {
-    let text = std::fs::read_to_string(dir.join("points").join(&point.id).join("summary.json")).ok()?;
-    serde_json::from_str(&text).ok()
+/// The text of a finished point's summary.json, if it has one.
+fn summary_text(point: &Point, dir: &Path) -> Option<String> {
+    std::fs::read_to_string(dir.join("points").join(&point.id).join("summary.json")).ok()
+}
+
+/// Which version wrote a finished point (whatever else its summary holds).
+fn stamp(point: &Point, dir: &Path) -> Option<Stamp> {
+    serde_json::from_str(&summary_text(point, dir)?).ok()
+}
+
+/// The summary of a point finished by this version.
+fn finished(point: &Point, dir: &Path) -> Option<Summary> {
+    Summary::from_json(&summary_text(point, dir)?).ok()
 }
 
 /// What a sweep produced.
@@ -440,7 +431,7 @@ fn finished(point: &Point, dir: &Path) -> Option<serde_json::Value> {
 pub struct SweepReport {
     /// The summary of every finished point, in point order (None: not finished, e.g. another
     /// shard's, or failed).
-    pub summaries: Vec<Option<serde_json::Value>>,
+    pub summaries: Vec<Option<Summary>>,
     /// The points that failed (label: error); the others still ran and were written.
     pub failures: Vec<String>,
     /// Points of this shard stopped with the sweep (`SweepObserver::cancelled`) or not
@@ -529,10 +520,10 @@ pub fn execute(
 
 /// Write `dir/results.csv` from every finished point on disk; returns their summaries. Refused
 /// (nothing written) if some were computed by another granseg version.
-pub fn merge(points: &[Point], dir: &Path) -> std::io::Result<Vec<Option<serde_json::Value>>> {
+pub fn merge(points: &[Point], dir: &Path) -> std::io::Result<Vec<Option<Summary>>> {
     // Shards of two versions may have run at once (a job array across an upgrade).
     refuse_other_versions(points, dir).map_err(|e| std::io::Error::other(e.0))?;
-    let summaries: Vec<Option<serde_json::Value>> = points.iter().map(|p| finished(p, dir)).collect();
+    let summaries: Vec<Option<Summary>> = points.iter().map(|p| finished(p, dir)).collect();
     write_results(&dir.join("results.csv"), points, &summaries)?;
     Ok(summaries)
 }
@@ -565,7 +556,7 @@ pub const RESULT_COLUMNS: [&str; 24] = [
     "label",
 ];
 
-fn write_results(path: &Path, points: &[Point], summaries: &[Option<serde_json::Value>]) -> std::io::Result<()> {
+fn write_results(path: &Path, points: &[Point], summaries: &[Option<Summary>]) -> std::io::Result<()> {
     output::write_atomically(path, |w| {
         writeln!(
             w,
@@ -586,7 +577,8 @@ fn write_results(path: &Path, points: &[Point], summaries: &[Option<serde_json::
         csv.write_record(RESULT_COLUMNS)?;
         for (p, s) in points.iter().zip(summaries) {
             let Some(s) = s else { continue };
-            let num = |v: &serde_json::Value| v.as_f64().map_or(String::new(), granseg_theory::number_text);
+            let num = |v: Option<f64>| v.map_or(String::new(), granseg_theory::number_text);
+            let theory = s.theory.as_ref();
             let m = &p.params.mechanics;
             csv.write_record([
                 p.id.clone(),
@@ -601,17 +593,17 @@ fn write_results(path: &Path, points: &[Point], summaries: &[Option<serde_json::
                 format!("{}", p.params.h),
                 format!("{}", p.params.t_ratio),
                 p.params.particles.to_string(),
-                num(&s["chi"]),
-                num(&s["chi_err"]),
-                num(&s["lambda"]),
-                num(&s["lambda_err"]),
-                num(&s["theory"]["chi"]),
-                num(&s["theory"]["lambda"]),
-                num(&s["heat_flux_spread"]),
-                num(&s["heat_flux_spread_noise"]),
-                num(&s["pyy_spread"]),
-                num(&s["pyy_spread_noise"]),
-                num(&s["wall_seconds"]),
+                num(s.chi),
+                num(s.chi_err),
+                num(s.lambda),
+                num(s.lambda_err),
+                num(theory.map(|t| t.chi)),
+                num(theory.and_then(|t| t.lambda)),
+                num(s.uniformity.heat_flux.spread),
+                num(s.uniformity.heat_flux.noise),
+                num(s.uniformity.pyy.spread),
+                num(s.uniformity.pyy.noise),
+                num(Some(s.wall_seconds)),
                 p.label.clone(),
             ])?;
         }
@@ -718,7 +710,10 @@ sample = 2
         let e = points_error(&FILE.replace("[0.5, 2.0]", "[0.5, 0.5]"));
         assert!(e.0.contains("impurity.mu = 0.5] is given twice"), "{e}");
         let e = points_error(&FILE.replace("[0.5, 2.0]", "\"1:2:100000000\""));
-        assert!(e.0.contains("count in [1, 100000]"), "{e}");
+        assert!(
+            e.0.contains("count = 100000000 is outside the allowed range [1, 1000000]"),
+            "{e}"
+        );
         let e = points_error(&FILE.replace("[0.5, 2.0]", "\"1:2:1000\"\n\"impurity.omega\" = \"0.5:1:1000\""));
         assert!(
             e.0.contains("product of 2 x 1000 x 1000 values is above the 100000"),

@@ -57,7 +57,7 @@ fn scratch(name: &str) -> PathBuf {
 
 /// The summary without what depends on the wall clock.
 fn physics(o: &Outcome) -> Value {
-    let mut s = o.summary.clone();
+    let mut s = serde_json::to_value(&o.summary).unwrap();
     for key in [
         "wall_seconds",
         "collisions_per_second",

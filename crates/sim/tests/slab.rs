@@ -3,7 +3,7 @@
 //! the theory.
 
 mod common;
-use common::{input, num, params, run, theory};
+use common::{input, json, num, params, run, theory};
 use granseg_sim::Outcome;
 
 /// Chapman–Enskog thermal conductivity of hard spheres, κ = 1.025 (75/64) σ^{-2} √(T/(πm))
@@ -90,13 +90,13 @@ fn same_seed_same_numbers_whatever_the_thread_count() {
         "collisions",
         "impurity_collisions",
     ] {
-        assert_eq!(one.summary[key], two.summary[key], "{key}");
+        assert_eq!(json(&one)[key], json(&two)[key], "{key}");
     }
     let mut q = p.clone();
     q.seed += 1;
     assert_ne!(
-        run(&q).summary["lambda"],
-        one.summary["lambda"],
+        json(&run(&q))["lambda"],
+        json(&one)["lambda"],
         "another seed, other numbers"
     );
 }
@@ -117,9 +117,9 @@ fn equal_wall_temperatures_have_no_lambda() {
         "",
     )));
     for key in ["lambda", "lambda_err", "lambda_whole"] {
-        assert!(o.summary[key].is_null(), "{key}: {}", o.summary[key]);
+        assert!(json(&o)[key].is_null(), "{key}: {}", json(&o)[key]);
     }
-    assert!(o.summary["lambda_undefined"]
+    assert!(json(&o)["lambda_undefined"]
         .as_str()
         .unwrap()
         .contains("no temperature gradient"));
@@ -213,7 +213,7 @@ fn paper_point_case_ii() {
         (lambda - lambda_th).abs() < 3.0 * lambda_err + 0.05,
         "Λ = {lambda} ± {lambda_err} vs {lambda_th}"
     );
-    let imbalance = o.summary["energy_balance"]["relative_imbalance"].as_f64().unwrap();
+    let imbalance = json(&o)["energy_balance"]["relative_imbalance"].as_f64().unwrap();
     assert!(imbalance.abs() < 0.02, "bulk energy balance off by {imbalance}");
     let (a, a_th) = (num(&o, "a_star"), num(&o, "a_star_theory"));
     assert!((a / a_th - 1.0).abs() < 0.045, "a* = {a} vs Grad {a_th}");
@@ -248,7 +248,7 @@ fn md_elastic_fourier_flow() {
     let mut p = p;
     p.engine = granseg_core::Engine::Md;
     let o = run(&p);
-    assert_eq!(o.summary["engine"], "md");
+    assert_eq!(json(&o)["engine"], "md");
     assert!(
         num(&o, "t32_residual") < 0.011,
         "T^(3/2) not linear: {}",
@@ -326,7 +326,7 @@ fn md_agrees_with_dsmc_in_case_ii() {
         "particles = 10000\nwarmup = 300\nsample = 400",
         "[md]\nimpurities = 200",
     );
-    let imbalance = |o: &Outcome| o.summary["energy_balance"]["relative_imbalance"].as_f64().unwrap();
+    let imbalance = |o: &Outcome| json(o)["energy_balance"]["relative_imbalance"].as_f64().unwrap();
     assert!(
         imbalance(&md).abs() < 0.06,
         "MD bulk energy balance off by {}",
@@ -377,4 +377,26 @@ fn assert_agree(md: &Outcome, dsmc: &Outcome, key: &str, allowance: f64) {
         (a - b).abs() < 3.0 * err + allowance,
         "{key}: MD {a} vs DSMC {b} (combined error {err}, allowance {allowance})"
     );
+}
+
+/// summary.json reads back as the summary that was written, for each engine and case (the
+/// consumers of a sweep's points read it so).
+#[test]
+fn a_summary_reads_back_as_written() {
+    for (case, engine) in [("I", "dsmc"), ("II", "dsmc"), ("none", "md")] {
+        let text = input(
+            case,
+            0.9,
+            0.9,
+            2.0,
+            10.0,
+            3.0,
+            "particles = 1000\nwarmup = 2\nsample = 4\nreplicas = 1",
+            "",
+        )
+        .replace("engine = \"dsmc\"", &format!("engine = \"{engine}\""));
+        let o = run(&params(&text));
+        let again = granseg_sim::Summary::from_json(&o.summary.to_json()).expect("readable");
+        assert_eq!(again, o.summary, "{case} {engine}");
+    }
 }

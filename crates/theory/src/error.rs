@@ -23,6 +23,16 @@ pub enum TheoryError {
     NoConvergence { equation: &'static str, context: String },
 }
 
+impl TheoryError {
+    /// The allowed range of a parameter out of range ("" for the other errors).
+    pub fn allowed(&self) -> &'static str {
+        match self {
+            TheoryError::OutOfRange { range, .. } => range,
+            _ => "",
+        }
+    }
+}
+
 /// The shortest text that reads back as `x`: plain decimals in [1e-5, 1e9) (and 0), exponent
 /// form beyond (`1e200`, not two hundred digits), for messages and CSV.
 pub fn number_text(x: f64) -> String {

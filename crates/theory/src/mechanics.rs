@@ -52,6 +52,15 @@ impl Dim {
         }
     }
 
+    /// The volume (area) of a particle of unit diameter: π/6 (sphere) or π/4 (disk), so that
+    /// the packing fraction is φ = n σ^d times it.
+    pub fn unit_volume(self) -> f64 {
+        match self {
+            Dim::Two => std::f64::consts::PI / 4.0,
+            Dim::Three => std::f64::consts::PI / 6.0,
+        }
+    }
+
     /// n̄ σ^{d−1} λ̄: the mean free path λ̄ of a dilute gas of density n̄ in units of
     /// 1/(n̄ σ^{d−1}). d = 3: λ̄ = 1/(√2 π n̄ σ²) (VGK14 sec. IV); d = 2: λ̄ = 1/(2√2 n̄ σ),
     /// the same construction with the cross-section 2σ of a disk.

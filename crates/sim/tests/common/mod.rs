@@ -28,14 +28,18 @@ pub fn run(p: &Parameters) -> Outcome {
     granseg_sim::run(p, &Silent).expect("run")
 }
 
+/// The summary as summary.json has it (the tests read the keys a user reads).
+pub fn json(o: &Outcome) -> serde_json::Value {
+    serde_json::to_value(&o.summary).expect("a summary serialises")
+}
+
 pub fn num(o: &Outcome, key: &str) -> f64 {
-    o.summary[key]
-        .as_f64()
-        .unwrap_or_else(|| panic!("{key} missing: {}", o.summary))
+    let s = json(o);
+    s[key].as_f64().unwrap_or_else(|| panic!("{key} missing: {s}"))
 }
 
 pub fn theory(o: &Outcome, key: &str) -> f64 {
-    o.summary["theory"][key]
+    json(o)["theory"][key]
         .as_f64()
         .unwrap_or_else(|| panic!("theory.{key} missing"))
 }

@@ -1,8 +1,16 @@
 //! Validated run parameters: every value of a [`Config`] checked against its allowed range,
 //! defaults filled in, derived quantities computed. An engine never sees an invalid value.
 
+mod dsmc;
+mod engine;
+mod md;
+
+pub use dsmc::DsmcSettings;
+pub use engine::Engine;
+pub use md::{MdSettings, DEFAULT_CELL_OCCUPANCY};
+
 use crate::analysis::MIN_BULK_BINS;
-use crate::config::{Config, DsmcConfig, GasConfig, GeometryConfig, ImpurityConfig, MdConfig, OutputConfig, RunConfig};
+use crate::config::{Config, GasConfig, GeometryConfig, ImpurityConfig, OutputConfig, RunConfig};
 use granseg_theory::{Case, Dim, Mechanics};
 use std::fmt;
 
@@ -34,33 +42,15 @@ fn bad(key: &str, value: impl fmt::Display, allowed: &str) -> ParameterError {
     }
 }
 
-/// Which engine solves the problem.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Engine {
-    /// Direct simulation Monte Carlo of the Boltzmann + Boltzmann–Lorentz equations.
-    Dsmc,
-    /// Event-driven molecular dynamics of inelastic hard spheres or disks.
-    Md,
-}
-
-impl Engine {
-    /// "dsmc" or "md".
-    pub fn name(self) -> &'static str {
-        match self {
-            Engine::Dsmc => "dsmc",
-            Engine::Md => "md",
-        }
-    }
-}
-
-/// Which steady state is driven.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Which steady state is driven (written "I", "II" or "none").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum FlowCase {
     /// Case I: white-noise forcing keeps the heat flux uniform.
     I,
     /// Case II: the walls shear the gas.
     II,
     /// Walls only (elastic Fourier flow when α = 1).
+    #[serde(rename = "none")]
     None,
 }
 
@@ -98,51 +88,18 @@ pub enum WallSpeeds {
     Calibrated { initial_difference: f64 },
 }
 
-/// DSMC settings, all validated.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct DsmcSettings {
-    pub impurities: usize,
-    pub cells: usize,
-    /// Time step in units of λ̄/√(T−/m).
-    pub time_step: f64,
-    /// The same in units of the mean free time at n̄ and T−.
-    pub time_step_mft: f64,
-    pub forcing_memory: usize,
-}
+impl WallSpeeds {
+    /// (U+, U−) of walls whose speeds differ by `difference`, symmetric about 0: ±ΔU/2.
+    pub fn split(difference: f64) -> (f64, f64) {
+        (0.5 * difference, -0.5 * difference)
+    }
 
-/// Default mean number of particles per MD cell of the cell lists: `granseg bench md
-/// --cell-occupancy` measured 0.5-0.7 fastest at φ = 0.0071, 0.1 and 0.3 (10-30% above 1
-/// particle per cell), and with the calendar queue 0.3-0.8 alike at φ = 0.0071; cells are
-/// never narrower than a contact distance. The cubes of dilute gases (φ below 0.03) are
-/// sized for ten times as many (granseg_md::CUBE_OCCUPANCY_FACTOR).
-pub const DEFAULT_CELL_OCCUPANCY: f64 = 0.6;
-
-/// MD settings, all validated; times in mean free times τ̄ = λ̄/√(8T−/(πm)).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MdSettings {
-    pub phi: f64,
-    pub impurities: usize,
-    pub impurity_alpha: Option<f64>,
-    pub tc: f64,
-    pub cell_occupancy: f64,
-    pub kick_interval: f64,
-    /// Kicks in the running average of the energy lost per slab behind the Case I noise.
-    pub forcing_memory: f64,
-    pub sample_interval: f64,
-}
-
-impl MdSettings {
-    /// λ̄ in units of σ: 1/(√2 π n σ²) (d = 3) or 1/(2√2 n σ) (d = 2), n = φ/v_σ.
-    pub fn mean_free_path(&self, dim: Dim) -> f64 {
-        match dim {
-            Dim::Three => {
-                let n = self.phi / (std::f64::consts::PI / 6.0);
-                1.0 / (std::f64::consts::SQRT_2 * std::f64::consts::PI * n)
-            }
-            Dim::Two => {
-                let n = self.phi / (std::f64::consts::PI / 4.0);
-                1.0 / (2.0 * std::f64::consts::SQRT_2 * n)
-            }
+    /// (U+, U−) at the start of a run.
+    pub fn initial(self) -> (f64, f64) {
+        match self {
+            WallSpeeds::AtRest => (0.0, 0.0),
+            WallSpeeds::Fixed { u_plus, u_minus } => (u_plus, u_minus),
+            WallSpeeds::Calibrated { initial_difference } => Self::split(initial_difference),
         }
     }
 }
@@ -186,19 +143,17 @@ pub fn mean_speed_cold() -> f64 {
     (8.0 / std::f64::consts::PI).sqrt()
 }
 
+/// A coefficient of restitution, in (0, 1] (the theory's check, with the input's key).
 fn restitution(key: &str, v: f64) -> Result<f64, ParameterError> {
-    if v > 0.0 && v <= 1.0 {
-        Ok(v)
-    } else {
-        Err(bad(key, v, "(0, 1]"))
-    }
+    granseg_theory::mechanics_check::check_restitution("alpha", v).map_err(|e| bad(key, v, e.allowed()))
 }
 
-fn positive(key: &str, v: f64, allowed: &str) -> Result<f64, ParameterError> {
-    if v > 0.0 && v.is_finite() {
+/// A value in (0, `most`].
+fn above_zero(key: &str, v: f64, most: f64) -> Result<f64, ParameterError> {
+    if v > 0.0 && v <= most {
         Ok(v)
     } else {
-        Err(bad(key, v, allowed))
+        Err(bad(key, v, &format!("(0, {most:e}]")))
     }
 }
 
@@ -221,11 +176,7 @@ fn count(key: &str, v: u64, lo: u64, hi: u64) -> Result<usize, ParameterError> {
 impl Parameters {
     /// Check every value of `config`, fill in the defaults, and derive the rest.
     pub fn new(config: &Config) -> Result<Self, ParameterError> {
-        let engine = match config.engine.as_str() {
-            "dsmc" => Engine::Dsmc,
-            "md" => Engine::Md,
-            other => return Err(bad("engine", format!("\"{other}\""), "\"dsmc\" or \"md\"")),
-        };
+        let engine = Engine::parse(&config.engine)?;
         let dim = match config.dim {
             2 => Dim::Two,
             3 => Dim::Three,
@@ -250,13 +201,12 @@ impl Parameters {
         let walls = wall_speeds(config, case, &mechanics, h, t_ratio)?;
         let particles = count("run.particles", config.run.particles, 100, 100_000_000)?;
         let warmup = within("run.warmup", config.run.warmup, 0.0, 1e7)?;
-        let sample = positive("run.sample", config.run.sample, "(0, 1e7]")?;
-        within("run.sample", sample, 0.0, 1e7)?;
+        let sample = above_zero("run.sample", config.run.sample, 1e7)?;
         let replicas = count("run.replicas", u64::from(config.run.replicas.unwrap_or(2)), 1, 1024)?;
-        let dsmc = dsmc_settings(config, h, particles)?;
-        let md = md_settings(config, dim, particles)?;
+        let dsmc = DsmcSettings::new(&config.dsmc, h, particles)?;
+        let md = MdSettings::new(&config.md, dim, particles)?;
         let output = output_settings(config, h, t_ratio)?;
-        if output.snapshots && engine != Engine::Md {
+        if output.snapshots && !engine.has_snapshots() {
             return Err(bad(
                 "output.snapshots",
                 true,
@@ -291,11 +241,9 @@ impl Parameters {
     /// the Case I forcing's keys in another case. One line each, to show also with --quiet.
     pub fn warnings(&self) -> Vec<String> {
         let c = &self.config;
-        let unused = match self.engine {
-            Engine::Dsmc => (c.md != MdConfig::default()).then_some("md"),
-            Engine::Md => (c.dsmc != DsmcConfig::default()).then_some("dsmc"),
-        };
-        let mut out: Vec<String> = unused
+        let mut out: Vec<String> = self
+            .engine
+            .unused_table(c)
             .map(|table| {
                 format!(
                     "warning: [{table}] is not used by engine = \"{}\" (its values were checked, and are ignored)",
@@ -304,15 +252,12 @@ impl Parameters {
             })
             .into_iter()
             .collect();
-        let forcing = [
-            (Engine::Dsmc, "dsmc.forcing_memory", c.dsmc.forcing_memory.is_some()),
-            (Engine::Md, "md.kick_interval", c.md.kick_interval.is_some()),
-            (Engine::Md, "md.forcing_memory", c.md.forcing_memory.is_some()),
-        ];
-        let ignored = forcing
-            .iter()
-            .filter(|&&(engine, _, given)| self.case != FlowCase::I && engine == self.engine && given);
-        out.extend(ignored.map(|(_, key, _)| {
+        let ignored = if self.case == FlowCase::I {
+            Vec::new()
+        } else {
+            self.engine.forcing_keys(c)
+        };
+        out.extend(ignored.iter().map(|key| {
             format!(
                 "warning: {key} is the Case I white-noise forcing's, not used with case = \"{}\" (checked, and ignored)",
                 self.case.name()
@@ -332,7 +277,7 @@ impl Parameters {
             WallSpeeds::AtRest | WallSpeeds::Calibrated { .. } => (None, None),
         };
         let whole = |x: usize| u32::try_from(x).expect("validated counts fit in u32");
-        let (d, md) = (&self.dsmc, &self.md);
+        let (dsmc, md) = self.engine.resolved_tables(&self.dsmc, &self.md);
         let o = &self.output;
         Config {
             engine: self.engine.name().to_string(),
@@ -357,28 +302,8 @@ impl Parameters {
                 sample: self.sample,
                 replicas: Some(whole(self.replicas)),
             },
-            dsmc: match self.engine {
-                Engine::Dsmc => DsmcConfig {
-                    impurities: Some(d.impurities as u64),
-                    cells: Some(whole(d.cells)),
-                    time_step: Some(d.time_step_mft),
-                    forcing_memory: Some(whole(d.forcing_memory)),
-                },
-                Engine::Md => DsmcConfig::default(),
-            },
-            md: match self.engine {
-                Engine::Md => MdConfig {
-                    phi: Some(md.phi),
-                    impurities: Some(md.impurities as u64),
-                    impurity_alpha: md.impurity_alpha,
-                    tc: Some(md.tc),
-                    cell_occupancy: Some(md.cell_occupancy),
-                    kick_interval: Some(md.kick_interval),
-                    forcing_memory: Some(md.forcing_memory),
-                    sample_interval: Some(md.sample_interval),
-                },
-                Engine::Dsmc => MdConfig::default(),
-            },
+            dsmc,
+            md,
             output: OutputConfig {
                 bins: Some(whole(o.bins)),
                 bulk_exclusion: Some(o.bulk_exclusion),
@@ -433,73 +358,6 @@ fn wall_speeds(
         )),
         _ => Ok(WallSpeeds::AtRest),
     }
-}
-
-fn dsmc_settings(config: &Config, h: f64, particles: usize) -> Result<DsmcSettings, ParameterError> {
-    let d = &config.dsmc;
-    let impurities = count(
-        "dsmc.impurities",
-        d.impurities.unwrap_or((particles as u64 / 2).max(1)),
-        1,
-        100_000_000,
-    )?;
-    let default_cells = (10.0 * h).round() as u64;
-    let max_cells = (particles / 2) as u64;
-    let cells = count(
-        "dsmc.cells",
-        d.cells.map_or(default_cells.min(max_cells), u64::from),
-        1,
-        max_cells,
-    )?;
-    let time_step_mft = within("dsmc.time_step", d.time_step.unwrap_or(0.05), 1e-4, 1.0)?;
-    let forcing_memory = count(
-        "dsmc.forcing_memory",
-        u64::from(d.forcing_memory.unwrap_or(100)),
-        1,
-        1_000_000,
-    )?;
-    Ok(DsmcSettings {
-        impurities,
-        cells,
-        time_step: time_step_mft / mean_speed_cold(),
-        time_step_mft,
-        forcing_memory,
-    })
-}
-
-fn md_settings(config: &Config, dim: Dim, particles: usize) -> Result<MdSettings, ParameterError> {
-    let m = &config.md;
-    let max_phi = match dim {
-        Dim::Three => 0.45,
-        Dim::Two => 0.6,
-    };
-    let phi = within("md.phi", m.phi.unwrap_or(0.0071), 1e-6, max_phi)?;
-    // Impurities are a minority: at most as many as gas particles.
-    let impurities = count(
-        "md.impurities",
-        m.impurities.unwrap_or((particles as u64 / 50).max(1)),
-        1,
-        particles as u64,
-    )?;
-    let impurity_alpha = m
-        .impurity_alpha
-        .map(|a| restitution("md.impurity_alpha", a))
-        .transpose()?;
-    Ok(MdSettings {
-        phi,
-        impurities,
-        impurity_alpha,
-        tc: within("md.tc", m.tc.unwrap_or(1e-5), 0.0, 1.0)?,
-        cell_occupancy: within(
-            "md.cell_occupancy",
-            m.cell_occupancy.unwrap_or(DEFAULT_CELL_OCCUPANCY),
-            0.01,
-            100.0,
-        )?,
-        kick_interval: within("md.kick_interval", m.kick_interval.unwrap_or(0.1), 1e-4, 10.0)?,
-        forcing_memory: within("md.forcing_memory", m.forcing_memory.unwrap_or(10.0), 1.0, 1e6)?,
-        sample_interval: within("md.sample_interval", m.sample_interval.unwrap_or(0.2), 1e-4, 100.0)?,
-    })
 }
 
 /// The bins of the bulk region (more than `exclusion` local mean free paths from each wall,

@@ -1,4 +1,4 @@
-//! Fast draws from a Xoshiro256++ stream.
+//! Fast draws from a Xoshiro256++ stream, the generator of both engines.
 
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
