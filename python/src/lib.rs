@@ -5,8 +5,7 @@
 
 use granseg_core::{Config, Parameters};
 use granseg_sim::{Checkpoint, Observer, Run, RunError};
-use granseg_theory::cooling;
-use granseg_theory::diffusion::{CollisionFrequencies, DiffusionCoefficients, Thermostat};
+use granseg_theory::diffusion::{coefficient_row, Thermostat, COEFFICIENT_NAMES};
 use granseg_theory::shear::{GasShear, TracerShear};
 use granseg_theory::{lambda_at, marginal_mu, Case, Dim, LtuProfile, MarginalScan, Mechanics, TheoryError};
 use numpy::{PyArray1, PyReadonlyArray1};
@@ -170,42 +169,11 @@ fn diffusion_coefficients<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let case = case_of(case)?;
     let thermostat: Thermostat = thermostat.parse().map_err(value_error)?;
-    // The columns of `granseg theory coefficients`.
-    const KEYS: [&str; 21] = [
-        "chi", "zeta", "zeta0", "nu1", "nu2", "nu3", "nu4", "nu5", "nu6", "nu7", "A", "B", "C", "D", "d0_first",
-        "dt_first", "d_first", "d0", "dt", "d", "lambda",
-    ];
     let rows = per_point(py, [&alpha, &alpha0, &mu, &omega], dim, [f64::NAN; 21], |m| {
-        let c = granseg_theory::chi(m, case)?;
-        let f = CollisionFrequencies::new(m, c);
-        let first = DiffusionCoefficients::first_sonine(m, c, &f);
-        let second = DiffusionCoefficients::second_sonine(m, c, &f, thermostat);
-        Ok([
-            c,
-            cooling::zeta_star(m),
-            cooling::zeta0_star(m, c),
-            f.nu1,
-            f.nu2,
-            f.nu3,
-            f.nu4,
-            f.nu5,
-            f.nu6,
-            f.nu7,
-            f.a,
-            f.b,
-            f.c,
-            f.d,
-            first.d0,
-            first.dt,
-            first.d,
-            second.d0,
-            second.dt,
-            second.d,
-            second.lambda(),
-        ])
+        Ok(coefficient_row(m, granseg_theory::chi(m, case)?, thermostat))
     })?;
     let dict = PyDict::new(py);
-    for (k, key) in KEYS.iter().enumerate() {
+    for (k, key) in COEFFICIENT_NAMES.iter().enumerate() {
         dict.set_item(key, PyArray1::from_vec(py, rows.iter().map(|r| r[k]).collect()))?;
     }
     Ok(dict)

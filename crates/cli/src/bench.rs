@@ -15,7 +15,7 @@ pub enum BenchCommand {
     /// 100 x 100 (omega, mu) map of Lambda.
     Theory(BenchArgs),
     /// DSMC on one core, reference workload: elastic Fourier flow, d = 3, h = 15 mean free
-    /// paths, T+/T- = 5, 150 cells, time step 1/20 of the mean free time, no impurities, no
+    /// paths, T+/T- = 5, 150 cells, time step 1/20 of the mean free time, one impurity, no
     /// sampling while timed. Reports particle steps and collisions per second.
     Dsmc(DsmcBenchArgs),
     /// Event-driven MD on one core: an elastic periodic cube of hard spheres at packing
@@ -228,10 +228,6 @@ fn theory(format: Format) -> Result<()> {
     Ok(())
 }
 
-/// The SPARTA figures on this workload and machine kind (issue 3), per CPU second.
-const SPARTA_PARTICLE_STEPS: f64 = 2.96e7;
-const SPARTA_COLLISIONS: f64 = 7.2e5;
-
 fn reference_workload(particles: u64) -> Result<granseg_core::Parameters> {
     let text = format!(
         "engine = \"dsmc\"\ncase = \"none\"\n[gas]\nalpha = 1.0\n[impurity]\nalpha0 = 1.0\nmu = 1.0\nomega = 1.0\n\
@@ -239,10 +235,7 @@ fn reference_workload(particles: u64) -> Result<granseg_core::Parameters> {
          [dsmc]\ncells = 150\ntime_step = 0.05\nimpurities = 1\n"
     );
     let config = granseg_core::Config::from_toml(&text).map_err(|e| anyhow::anyhow!("{e}"))?;
-    let mut params =
-        granseg_core::Parameters::new(&config).map_err(|e| crate::UsageError(format!("--particles: {e}")))?;
-    params.dsmc.impurities = 0;
-    Ok(params)
+    Ok(granseg_core::Parameters::new(&config).map_err(|e| crate::UsageError(format!("--particles: {e}")))?)
 }
 
 fn dsmc(args: &DsmcBenchArgs) -> Result<()> {
@@ -279,19 +272,10 @@ fn dsmc(args: &DsmcBenchArgs) -> Result<()> {
             "particle_steps_per_second",
             "collisions_per_second",
             "collisions_per_particle_per_step",
-            "speedup_particle_steps_vs_sparta",
-            "speedup_collisions_vs_sparta",
         ],
     );
     for (n, ps, cs, per) in rows {
-        t.push(vec![
-            Cell::Int(n as i64),
-            ps.into(),
-            cs.into(),
-            per.into(),
-            (ps / SPARTA_PARTICLE_STEPS).into(),
-            (cs / SPARTA_COLLISIONS).into(),
-        ]);
+        t.push(vec![Cell::Int(n as i64), ps.into(), cs.into(), per.into()]);
     }
     emit(&t, args.format, &crate::command_line())
 }

@@ -5,6 +5,7 @@ use crate::table::{Cell, Format, Table};
 use crate::UsageError;
 use anyhow::Result;
 use clap::Args;
+use granseg_theory::mechanics_check::{check_positive, check_restitution};
 use serde_json::json;
 use std::f64::consts::PI;
 
@@ -42,12 +43,18 @@ pub struct ExperimentArgs {
     pub format: Format,
 }
 
-fn positive(name: &str, v: f64) -> Result<f64> {
-    if v > 0.0 && v.is_finite() {
-        Ok(v)
-    } else {
-        Err(UsageError(format!("--{name} = {v} is outside the allowed range (0, inf)")).into())
-    }
+/// A value checked by the theory's own check (the same range text everywhere), its error a
+/// usage error naming the option.
+fn checked(
+    name: &'static str,
+    v: f64,
+    check: fn(&'static str, f64) -> Result<f64, granseg_theory::TheoryError>,
+) -> Result<f64> {
+    check(name, v).map_err(|e| UsageError(format!("--{e}")).into())
+}
+
+fn positive(name: &'static str, v: f64) -> Result<f64> {
+    checked(name, v, check_positive)
 }
 
 /// Every number of the estimate.
@@ -82,10 +89,7 @@ fn estimate(a: &ExperimentArgs) -> Result<Estimate> {
     };
     let sigma = positive("sigma", a.sigma.unwrap_or(sigma0))?;
     let mass = positive("mass", a.mass.unwrap_or(mass0))?;
-    let alpha = a.alpha.unwrap_or(alpha0);
-    if !(alpha > 0.0 && alpha <= 1.0) {
-        return Err(UsageError(format!("--alpha = {alpha} is outside the allowed range (0, 1]")).into());
-    }
+    let alpha = checked("alpha", a.alpha.unwrap_or(alpha0), check_restitution)?;
     let phi = positive("phi", a.phi)?;
     if phi >= 0.5 {
         return Err(UsageError(format!("--phi = {phi} is outside the allowed range (0, 0.5)")).into());

@@ -1,29 +1,11 @@
-//! Writing files so that a reader never sees half of one: write to a temporary file in the
-//! same folder, then rename it over the target.
+//! The output folder, and files written so that a reader never sees half of one (core's
+//! `write_atomically`: a temporary file in the same folder renamed over the target).
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use std::fs::File;
-use std::io::{BufWriter, Write};
 use std::path::Path;
 
-/// Write `path` through `fill`, atomically.
-pub fn write_atomically(path: &Path, fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<()> {
-    let name = path
-        .file_name()
-        .context("output path has no file name")?
-        .to_string_lossy();
-    let tmp = path.with_file_name(format!(".{name}.tmp"));
-    let result = (|| -> std::io::Result<()> {
-        let mut w = BufWriter::new(File::create(&tmp)?);
-        fill(&mut w)?;
-        w.into_inner().map_err(|e| e.into_error())?.sync_all()
-    })();
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(e).with_context(|| format!("writing {}", path.display()));
-    }
-    std::fs::rename(&tmp, path).with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
-}
+pub use granseg_core::output::write_atomically;
 
 /// Create the `--out` folder (and its parents) and check that files can be written in it,
 /// before any work: a path that cannot be a folder, or a folder that cannot be written, is bad

@@ -67,11 +67,8 @@ const FIG2_MU: [f64; 2] = [0.5, 2.0];
 const FIG4_FACTORS: [f64; 3] = [0.6, 1.0, 1.6];
 
 /// The levels' points and run lengths. Quick and Full warm up for 600 collisions per
-/// particle, which the Case II wall-speed calibration needs: six seeds at α = α0 = 0.75, μ = 2
-/// (20000 particles, sampling 500) ended with the bulk's heating and cooling apart by 1.5% on
-/// average (largest 2.9%) after a warmup of 300, and q_y varying across the bulk by 8.4%
-/// (largest 16%); after 600, by 0.55% and 3.3%. At α = 0.6: 0.8% and 6.7% against 0.37% and
-/// 3.4% (after 200, at μ = 2: −3.8% ± 0.5% and 29%).
+/// particle, what the Case II wall-speed calibration needs to balance the bulk's heating and
+/// cooling (docs/VALIDATION.md).
 fn plan(level: Level) -> Plan {
     match level {
         Level::Smoke => Plan {

@@ -268,15 +268,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
             return Err(other.into());
         }
     };
-    output::write_profiles(&args.out.join("profiles.csv"), &params, &outcome.analysis)?;
-    output::write_summary(&args.out.join("summary.json"), &outcome.summary)?;
-    let snapshots = args.out.join("snapshots.xyz");
-    if outcome.snapshots.is_empty() {
-        // An earlier run's frames would not belong to these results.
-        let _ = std::fs::remove_file(&snapshots);
-    } else {
-        output::write_snapshots(&snapshots, &params, &outcome.snapshots)?;
-    }
+    outcome.write(&args.out, &params)?;
     checkpoint.remove()?;
     print_summary(&outcome.summary, &args.out);
     Ok(())

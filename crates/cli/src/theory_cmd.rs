@@ -7,11 +7,10 @@ use crate::values;
 use crate::UsageError;
 use anyhow::Result;
 use clap::{Args, Subcommand, ValueEnum};
-use granseg_theory::diffusion::Thermostat;
+use granseg_theory::diffusion::{coefficient_row, Thermostat, COEFFICIENT_NAMES};
 use granseg_theory::temperature_ratio::chi as chi_of;
 use granseg_theory::{
-    cooling, lambda_at, marginal_mu, Case, CollisionFrequencies, DiffusionCoefficients, Dim, GasShear, LtuProfile,
-    MarginalScan, Mechanics, TheoryError, TracerShear,
+    cooling, lambda_at, marginal_mu, Case, Dim, GasShear, LtuProfile, MarginalScan, Mechanics, TheoryError, TracerShear,
 };
 use std::io::Write;
 use std::path::PathBuf;
@@ -344,64 +343,13 @@ pub fn chi_table(p: &PointArgs) -> Result<Table> {
 pub fn coefficient_table(p: &PointArgs, thermostat: Thermostat) -> Result<Table> {
     let mut t = Table::new(
         format!("collision frequencies (A4-A14) and diffusion coefficients (3.2, A1-A3), thermostat term {thermostat}"),
-        columns(&[
-            "thermostat",
-            "chi",
-            "zeta",
-            "zeta0",
-            "nu1",
-            "nu2",
-            "nu3",
-            "nu4",
-            "nu5",
-            "nu6",
-            "nu7",
-            "A",
-            "B",
-            "C",
-            "D",
-            "d0_first",
-            "dt_first",
-            "d_first",
-            "d0",
-            "dt",
-            "d",
-            "lambda",
-        ]),
+        columns(&[&["thermostat"][..], &COEFFICIENT_NAMES[..]].concat()),
     );
     for (m, case) in points(p)? {
         let chi = chi_or_warn(&m, case);
-        let f = CollisionFrequencies::new(&m, chi);
-        let first = DiffusionCoefficients::first_sonine(&m, chi, &f);
-        let second = DiffusionCoefficients::second_sonine(&m, chi, &f, thermostat);
         let mut row = key_cells(&m, case);
         row.push(thermostat.name().into());
-        row.extend(
-            [
-                chi,
-                cooling::zeta_star(&m),
-                cooling::zeta0_star(&m, chi),
-                f.nu1,
-                f.nu2,
-                f.nu3,
-                f.nu4,
-                f.nu5,
-                f.nu6,
-                f.nu7,
-                f.a,
-                f.b,
-                f.c,
-                f.d,
-                first.d0,
-                first.dt,
-                first.d,
-                second.d0,
-                second.dt,
-                second.d,
-                second.lambda(),
-            ]
-            .map(Cell::from),
-        );
+        row.extend(coefficient_row(&m, chi, thermostat).map(Cell::from));
         t.push(row);
     }
     Ok(t)

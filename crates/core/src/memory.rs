@@ -3,10 +3,8 @@
 //! The engines' particle arrays are read at random, one cache line per particle per event, so
 //! with 4 KiB pages nearly every read of a large system also misses the TLB. Blocks of at
 //! least [`LARGE`] bytes are therefore aligned to 2 MiB and advised `MADV_HUGEPAGE` (Linux;
-//! where transparent huge pages are off or "never", the advice does nothing). Measured with
-//! `granseg bench md --phi 0.0071`, beside the same engine on the system allocator: 11-18%
-//! more collisions per second at N = 10^5 and 11-15% at 10^6 (2-8% at φ = 0.3). Small blocks
-//! go to the system allocator unchanged.
+//! where transparent huge pages are off or "never", the advice does nothing): a gain for
+//! large MD systems (docs/PERFORMANCE.md). Small blocks go to the system allocator unchanged.
 //!
 //! The binaries install it with `#[global_allocator] static A: HugePages = HugePages;`.
 

@@ -10,26 +10,27 @@ use std::fs::File;
 use std::io::{self, BufWriter, Write};
 use std::path::Path;
 
-/// Write `path` through `fill`, atomically (temporary file + rename).
+/// Write `path` through `fill`, atomically (temporary file + rename). An error names the
+/// file and keys the OS error's kind; nothing is left behind but what was there before.
 pub fn write_atomically(path: &Path, fill: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> io::Result<()> {
+    let named = |e: io::Error| io::Error::new(e.kind(), format!("writing {}: {e}", path.display()));
     let name = path
         .file_name()
-        .ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "output path has no file name"))?
+        .ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "output path has no file name"))
+        .map_err(named)?
         .to_string_lossy()
         .into_owned();
     let tmp = path.with_file_name(format!(".{name}.tmp"));
     let result = (|| {
         let mut w = BufWriter::new(File::create(&tmp)?);
         fill(&mut w)?;
-        w.into_inner().map_err(|e| e.into_error())?.sync_all()
+        w.into_inner().map_err(|e| e.into_error())?.sync_all()?;
+        std::fs::rename(&tmp, path)
     })();
-    match result {
-        Ok(()) => std::fs::rename(&tmp, path),
-        Err(e) => {
-            let _ = std::fs::remove_file(&tmp);
-            Err(e)
-        }
-    }
+    result.map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        named(e)
+    })
 }
 
 /// A column of `profiles.csv` (and of Python's `Result.profiles`): its name and its value

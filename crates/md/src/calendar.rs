@@ -22,8 +22,7 @@
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
-/// Target number of entries per bucket (`granseg bench md` at N = 10^5: 16-64 alike and
-/// faster than 4 or 8; 16 best at N = 10^4, 64 at 10^6).
+/// Target number of entries per bucket (measured: docs/PERFORMANCE.md).
 const PER_BUCKET: f64 = 32.0;
 
 /// Room of a bucket in `slots`.
@@ -61,9 +60,8 @@ impl Entry {
 
 /// Buckets of more bytes than this are written past the caches (`store_streaming`): beyond
 /// a core's second-level cache (1-2 MiB), where writing them through it only pushes out the
-/// cell lists and particles the next events read. `granseg bench md`, phi = 0.0071, alone in
-/// turn: 1.13x at N = 10^5 (12 MiB of buckets), but 0.94x at N = 10^4 (1.5 MiB) had they been
-/// streamed.
+/// cell lists and particles the next events read; below it streaming is slower
+/// (docs/PERFORMANCE.md).
 const STREAM_ABOVE: usize = 4 << 20;
 
 /// `*slot = e`, with a non-temporal store (a bucket's slot is read again only a turn of the

@@ -118,6 +118,27 @@ pub struct Outcome {
     pub snapshots: Vec<Snapshot>,
 }
 
+impl Outcome {
+    /// Write the run's files into the folder `dir`: profiles.csv, summary.json and (MD with
+    /// `output.snapshots`) snapshots.xyz, each atomically; an earlier run's snapshots.xyz,
+    /// which would not belong to these results, is removed.
+    pub fn write(&self, dir: &std::path::Path, params: &Parameters) -> std::io::Result<()> {
+        use granseg_core::output;
+        output::write_profiles(&dir.join("profiles.csv"), params, &self.analysis)?;
+        output::write_summary(&dir.join("summary.json"), &self.summary)?;
+        let snapshots = dir.join("snapshots.xyz");
+        if self.snapshots.is_empty() {
+            match std::fs::remove_file(&snapshots) {
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(e),
+                _ => {}
+            }
+        } else {
+            output::write_snapshots(&snapshots, params, &self.snapshots)?;
+        }
+        Ok(())
+    }
+}
+
 /// One calibration round of the Case II wall speed.
 #[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
 pub(crate) struct Round {

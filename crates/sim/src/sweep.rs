@@ -330,19 +330,15 @@ fn run_point(
             return Err(e.into());
         }
     };
-    let mut summary = outcome.summary;
-    summary.point = Some(PointName {
+    let mut outcome = outcome;
+    outcome.summary.point = Some(PointName {
         id: point.id.clone(),
         label: point.label.clone(),
     });
     let tmp = dir.join("points").join(format!(".{}.tmp", point.id));
     let _ = std::fs::remove_dir_all(&tmp);
     std::fs::create_dir_all(&tmp)?;
-    output::write_profiles(&tmp.join("profiles.csv"), &point.params, &outcome.analysis)?;
-    output::write_summary(&tmp.join("summary.json"), &summary)?;
-    if !outcome.snapshots.is_empty() {
-        output::write_snapshots(&tmp.join("snapshots.xyz"), &point.params, &outcome.snapshots)?;
-    }
+    outcome.write(&tmp, &point.params)?;
     std::fs::rename(&tmp, dir.join("points").join(&point.id))?;
     checkpoint.remove()?;
     Ok(PointEnd::Done)

@@ -269,6 +269,46 @@ impl DiffusionCoefficients {
     }
 }
 
+/// The names of the values of [`coefficient_row`], in order (the columns of `granseg theory
+/// coefficients` and the keys of Python's `diffusion_coefficients`).
+pub const COEFFICIENT_NAMES: [&str; 21] = [
+    "chi", "zeta", "zeta0", "nu1", "nu2", "nu3", "nu4", "nu5", "nu6", "nu7", "A", "B", "C", "D", "d0_first",
+    "dt_first", "d_first", "d0", "dt", "d", "lambda",
+];
+
+/// Everything of the tracer's diffusion problem at temperature ratio χ: χ, the cooling rates
+/// ζ* (3.5) and ζ0* (3.6), ν1*…ν7* (A4–A10), A, B, C, D (A11–A14), D0*, DT*, D* in the first
+/// (3.2) and second (A1–A3) Sonine approximations, and Λ (second Sonine), in the order of
+/// [`COEFFICIENT_NAMES`].
+pub fn coefficient_row(m: &Mechanics, chi: f64, thermostat: Thermostat) -> [f64; 21] {
+    let f = CollisionFrequencies::new(m, chi);
+    let first = DiffusionCoefficients::first_sonine(m, chi, &f);
+    let second = DiffusionCoefficients::second_sonine(m, chi, &f, thermostat);
+    [
+        chi,
+        zeta_star(m),
+        crate::cooling::zeta0_star(m, chi),
+        f.nu1,
+        f.nu2,
+        f.nu3,
+        f.nu4,
+        f.nu5,
+        f.nu6,
+        f.nu7,
+        f.a,
+        f.b,
+        f.c,
+        f.d,
+        first.d0,
+        first.dt,
+        first.d,
+        second.d0,
+        second.dt,
+        second.d,
+        second.lambda(),
+    ]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -6,7 +6,7 @@
 //! both centres along every axis, so both cubes hold it: they share the midpoint's cell. So a
 //! particle's next partner is among the particles registered in its own cells, and cells can
 //! be several diameters wide: at φ = 0.0071 they hold ~6 particles, against 0.6 for cell
-//! lists, and a collision costs ~7-9 events instead of ~15.
+//! lists, and a collision costs about half the events.
 //!
 //! A registration is added when the cube's leading face enters a cell (an event, which checks
 //! the particles registered there); it is dropped lazily, by the next check of that cell that
@@ -19,16 +19,15 @@
 //! A velocity change makes the particle check every particle of its cells again; a partner
 //! whose velocity changed invalidates the stored prediction (its counter), as with lists.
 
-use super::{keep_earlier, prefetch, Candidate, Event, Md, NONE};
+use super::events::{keep_earlier, Finder};
+use super::{prefetch, Candidate, Event, Hood, Md, NONE};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::hint::select_unpredictable as select;
 
 /// Cube cells are sized for this many times `md.cell_occupancy` particles (6 at the default
-/// 0.6). `granseg bench md`, φ = 0.0071, N = 10^5, one run each: 3, 4.5, 6, 8 and 10
-/// particles per cell alike within this machine's noise (1.7e5-2.4e5 collisions per second;
-/// 9.1, 8.1, 7.4, 6.9 and 6.4 events per collision); an early version measured 1.5e5 at 1.5
-/// and 2.1e5 at 2 (more events per collision: 11.1 at 1.5).
+/// 0.6): 3 to 10 particles per cell are alike, fewer cost more events per collision
+/// (docs/PERFORMANCE.md).
 pub const CUBE_OCCUPANCY_FACTOR: f64 = 10.0;
 
 /// Registrations a cell holds in place (two cache lines with its count); more go to
@@ -100,6 +99,28 @@ impl Cubes {
     }
 }
 
+impl Finder for Cubes {
+    const WRAPS: bool = true;
+
+    #[inline(always)]
+    fn scan(md: &mut Md, i: usize) -> (f64, u32, u16) {
+        md.scan_cubes(i)
+    }
+
+    #[inline(always)]
+    fn next_move(md: &mut Md, i: usize, just: Option<usize>, best: (f64, Event)) -> (f64, Event) {
+        md.next_entry(i, just, best)
+    }
+
+    fn moved(md: &mut Md, i: usize, axis: usize, _up: bool) {
+        md.enter(i, axis);
+    }
+
+    fn predict_all(md: &mut Md) {
+        md.predict_all_cubes();
+    }
+}
+
 /// x rounded to the nearest integer (|x| < 2^51), by two additions: no library call.
 #[inline(always)]
 pub(super) fn nearest(x: f64) -> f64 {
@@ -133,24 +154,30 @@ fn wrap_cell(c: i64, n: i64) -> usize {
 }
 
 impl Md {
+    #[inline]
     fn cubes(&self) -> &Cubes {
-        self.cubes.as_ref().expect("the cube neighbourhood")
+        match &self.hood {
+            Hood::Cubes(cubes) => cubes,
+            Hood::Lists(_) => unreachable!("the cubes of a system with cell lists"),
+        }
     }
 
+    #[inline]
     fn cubes_mut(&mut self) -> &mut Cubes {
-        self.cubes.as_mut().expect("the cube neighbourhood")
+        match &mut self.hood {
+            Hood::Cubes(cubes) => cubes,
+            Hood::Lists(_) => unreachable!("the cubes of a system with cell lists"),
+        }
     }
 
     /// Set up the cube neighbourhood for the placed particles (largest contact distance
     /// `contact`); the cell lists, needed only to place them, are dropped.
     pub(super) fn register_cubes(&mut self, contact: f64) {
-        self.cubes = Some(Cubes::new(self, contact));
+        self.hood = Hood::Cubes(Cubes::new(self, contact));
         for i in 0..self.p.len() {
             let span = self.cube_span(i, None);
             self.for_cells(span, |md, c, _| md.register(c, i));
         }
-        self.head = Vec::new();
-        self.next = Vec::new();
     }
 
     /// Keep particle i in the box along the periodic axes (a period at most: it is brought
@@ -359,7 +386,7 @@ impl Md {
     pub(super) fn scan_cubes(&mut self, i: usize) -> (f64, u32, u16) {
         let mut found = std::mem::take(&mut self.scratch);
         let len = self.gather_cubes(i, &mut found);
-        let best = self.best_collision::<true>(i, &mut found[..len]);
+        let best = self.best_collision::<Cubes>(i, &mut found[..len]);
         self.scratch = found;
         best
     }
@@ -378,15 +405,15 @@ impl Md {
         });
         if !self.collision_valid(i) {
             self.scratch = found;
-            self.predict::<true>(i);
+            self.predict::<Cubes>(i);
             return;
         }
-        let candidate = self.best_collision::<true>(i, &mut found[..len]);
+        let candidate = self.best_collision::<Cubes>(i, &mut found[..len]);
         self.scratch = found;
         if candidate.0 < self.plan[i].coll_time {
             self.set_collision(i, candidate);
         }
-        self.schedule::<true>(i, Some(axis));
+        self.schedule::<Cubes>(i, Some(axis));
     }
 
     /// Predict every particle again, all at `now`, cell by cell: each pair registered in a
@@ -406,11 +433,11 @@ impl Md {
                 debug_assert_eq!(self.p[i].t, self.now);
                 rest.clear();
                 rest.extend_from_slice(&found[a + 1..len]);
-                self.for_each_contact::<true>(i, &mut rest, |j, delay| keep_earlier(&mut best, i, j, delay));
+                self.for_each_contact::<Cubes>(i, &mut rest, |j, delay| keep_earlier(&mut best, i, j, delay));
             }
         }
         self.scratch = found;
-        self.schedule_all::<true>(best);
+        self.schedule_all::<Cubes>(best);
     }
 
     /// The earlier of `(best, event)` and the next entry of i's cube into a cell (none

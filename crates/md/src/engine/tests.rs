@@ -1,0 +1,127 @@
+//! Unit tests of the engine's internals.
+
+use super::cubes::Cubes;
+use super::events::Finder;
+use super::lists::CellLists;
+use super::*;
+
+/// A slab between thermal walls with impurities (which pass through each other) and
+/// white-noise kicks, d = 3 or 2, a few collisions per particle in.
+fn slab(dim: Dim, seed: u64, neighbourhood: Neighbourhood) -> Md {
+    let wall = |temperature| Wall {
+        temperature,
+        speed: 0.0,
+    };
+    let mut md = Md::new(MdSetup {
+        dim,
+        gas: 3000,
+        impurities: 300,
+        phi: 0.05,
+        height: Some(20.0),
+        boundary: Boundary::Walls {
+            bottom: wall(1.0),
+            top: wall(3.0),
+        },
+        alpha: 0.9,
+        alpha0: 0.8,
+        mu: 2.0,
+        omega: 1.5,
+        impurity_alpha: None,
+        tc: 1e-5,
+        cell_occupancy: 0.6,
+        neighbourhood,
+        kicks: Some(Kicks {
+            interval: 0.3,
+            memory: 10.0,
+        }),
+        mean_free_path: 1.0,
+        sample_interval: f64::INFINITY,
+        seed,
+        stream: 0,
+    })
+    .expect("placement");
+    md.advance_to(5.0, None);
+    md
+}
+
+/// Between walls moving at U− = −2 and U+ = +2 at one temperature, the gas starts with
+/// the Couette profile u_x = 4y/L_y: over the upper quarter of the box (~750 of 3000
+/// particles, thermal spread 1 per component) its mean is 1.5, to 4 standard errors ~0.15.
+#[test]
+fn moving_walls_start_the_flow_profile() {
+    let wall = |speed| Wall {
+        temperature: 1.0,
+        speed,
+    };
+    let md = Md::new(MdSetup {
+        dim: Dim::Three,
+        gas: 3000,
+        impurities: 1,
+        phi: 0.05,
+        height: Some(20.0),
+        boundary: Boundary::Walls {
+            bottom: wall(-2.0),
+            top: wall(2.0),
+        },
+        alpha: 0.9,
+        alpha0: 0.9,
+        mu: 1.0,
+        omega: 1.0,
+        impurity_alpha: None,
+        tc: 1e-5,
+        cell_occupancy: 0.6,
+        neighbourhood: Neighbourhood::Lists,
+        kicks: None,
+        mean_free_path: 1.0,
+        sample_interval: f64::INFINITY,
+        seed: 4,
+        stream: 0,
+    })
+    .expect("placement");
+    let quarter = 0.25 * md.length[1];
+    let upper: Vec<f64> = md.p.iter().filter(|p| p.r[1] > quarter).map(|p| p.v[0]).collect();
+    let mean = upper.iter().sum::<f64>() / upper.len() as f64;
+    let tolerance = 4.0 / (upper.len() as f64).sqrt();
+    assert!(
+        (mean - 1.5).abs() < tolerance,
+        "mean u_x {mean} over {} particles",
+        upper.len()
+    );
+}
+
+/// The predictions made for all particles at once (each pair once, at the start and at every
+/// kick) are those of predicting each particle on its own against its whole block (cubes:
+/// against the particles registered in its cells): the same partners, counters and events,
+/// and the same contact times but for rounding (a pair's separation is r_i − r_j from one
+/// side and r_j − r_i from the other, and a grazing contact amplifies its last bits): at most
+/// 7.4e-14 of the delay here, bounded at 1e-12.
+#[test]
+fn predicting_all_at_once_equals_predicting_each() {
+    for (dim, seed) in [(Dim::Three, 1), (Dim::Two, 2)] {
+        all_at_once_equals_each::<CellLists>(slab(dim, seed, Neighbourhood::Lists));
+        all_at_once_equals_each::<Cubes>(slab(dim, seed, Neighbourhood::Cubes));
+    }
+}
+
+fn all_at_once_equals_each<F: Finder>(mut all: Md) {
+    for i in 0..all.p.len() {
+        all.sync::<F>(i, &mut None);
+    }
+    let mut each = all.clone();
+    F::predict_all(&mut all);
+    for i in 0..each.p.len() {
+        each.predict::<F>(i);
+    }
+    let mut partners = 0;
+    for (a, e) in all.plan.iter().zip(&each.plan) {
+        assert_eq!(a.partner, e.partner);
+        assert_eq!(a.partner_count, e.partner_count);
+        if a.partner != NONE {
+            partners += 1;
+            let scale = (a.coll_time - all.now).abs().max(1e-12);
+            assert!((a.coll_time - e.coll_time).abs() <= 1e-12 * scale, "{a:?} {e:?}");
+        }
+        assert_eq!(a.event, e.event);
+    }
+    assert!(partners > all.p.len() / 10, "{partners} particles with a partner");
+}
