@@ -6,13 +6,15 @@
 //! A run saves its checkpoint when it is cancelled, at the end, and between stretches at most
 //! once per [`Checkpoint::every`] (a minute by default, so that a large MD system is not
 //! written out after every block). The file is binary (postcard: every f64 to the bit) and
-//! written atomically; it names the granseg version and the run's resolved input, and only a
-//! run of the same version and input resumes from it.
+//! written atomically, with a CRC-32 of its contents in its last 4 bytes; it names the granseg
+//! version and the run's resolved input, and only a run of the same version and input resumes
+//! from it. A file whose checksum does not match (a flipped, lost or added byte) is refused
+//! before anything is restored.
 
 use crate::run::Round;
 use granseg_core::{output, Block, Parameters, Replica, Snapshot};
 use serde::{Deserialize, Serialize};
-use std::io::ErrorKind;
+use std::io::{ErrorKind, Write};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
@@ -168,7 +170,15 @@ impl Checkpoint {
             replicas: replicas.iter().map(|r| r.save()).collect(),
         };
         output::write_atomically(&self.path, |w| {
-            postcard::to_io(&saved, w).map(|_| ()).map_err(std::io::Error::other)
+            let mut sum = Summing::new(w);
+            let written = postcard::to_io(&saved, &mut sum).map(|_| ());
+            // A failed write is the OS's error (a full disk), not postcard's "buffer full".
+            if let Some(e) = sum.error.take() {
+                return Err(e);
+            }
+            written.map_err(std::io::Error::other)?;
+            let crc = sum.crc.finalize();
+            sum.inner.write_all(&crc.to_le_bytes())
         })
     }
 
@@ -202,7 +212,10 @@ impl Checkpoint {
                 ours,
             });
         }
-        let saved: Saved = postcard::from_bytes(&bytes).map_err(|e| self.unreadable(e))?;
+        let body = checked_body(&bytes).ok_or_else(|| {
+            self.unreadable("its checksum does not match its contents: the file is damaged or incomplete")
+        })?;
+        let saved: Saved = postcard::from_bytes(body).map_err(|e| self.unreadable(e))?;
         let input = params.resolved().to_toml();
         if saved.input != input {
             return Err(CheckpointError::OtherInput {
@@ -228,6 +241,50 @@ impl Checkpoint {
             why: why.to_string(),
         }
     }
+}
+
+/// A writer that passes bytes on, sums them (CRC-32) and keeps the first error it met.
+struct Summing<'a> {
+    inner: &'a mut dyn Write,
+    crc: crc32fast::Hasher,
+    error: Option<std::io::Error>,
+}
+
+impl<'a> Summing<'a> {
+    fn new(inner: &'a mut dyn Write) -> Self {
+        Summing {
+            inner,
+            crc: crc32fast::Hasher::new(),
+            error: None,
+        }
+    }
+}
+
+impl Write for Summing<'_> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        match self.inner.write(buf) {
+            Ok(n) => {
+                self.crc.update(&buf[..n]);
+                Ok(n)
+            }
+            Err(e) => {
+                let kind = e.kind();
+                self.error.get_or_insert(e);
+                Err(kind.into())
+            }
+        }
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.flush()
+    }
+}
+
+/// The body of a checkpoint file (all but its last 4 bytes) if those bytes are its CRC-32.
+fn checked_body(bytes: &[u8]) -> Option<&[u8]> {
+    let split = bytes.len().checked_sub(4)?;
+    let (body, sum) = bytes.split_at(split);
+    (crc32fast::hash(body).to_le_bytes() == sum).then_some(body)
 }
 
 /// The first line in which two resolved inputs differ, with its table, for the error message.

@@ -237,3 +237,51 @@ fn a_checkpoint_of_another_version_is_refused_by_name() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A checkpoint damaged anywhere (four bytes flipped at a quarter, half, three quarters or
+/// near its end, a byte added, the last bytes cut off) is refused before anything is
+/// restored, with the advice to remove it; the undamaged file still resumes.
+#[test]
+fn a_damaged_checkpoint_is_refused_whatever_the_damage() {
+    let p = params(&input("II", 0.9, 0.9, 2.0, 10.0, 3.0, RUN, "[output]\nblocks = 4"));
+    let dir = scratch("damaged");
+    let checkpoint = Checkpoint::at(dir.join("checkpoint.bin"));
+    let stop = StopAt::new(2, Some("warmup done"));
+    let stopped = Run::with_checkpoint(&p, checkpoint.clone()).unwrap().execute(&stop);
+    assert!(matches!(stopped, Err(RunError::Cancelled { not_kept: None })));
+    let good = std::fs::read(checkpoint.path()).unwrap();
+    let n = good.len();
+    let flipped = |at: usize| {
+        let mut bytes = good.clone();
+        for b in &mut bytes[at..at + 4] {
+            *b ^= 0x5a;
+        }
+        bytes
+    };
+    let damaged = [
+        ("flipped at 1/4", flipped(n / 4)),
+        ("flipped at 1/2", flipped(n / 2)),
+        ("flipped at 3/4", flipped(3 * n / 4)),
+        ("flipped near the end", flipped(n - 12)),
+        ("a byte added", [&good[..], &[0]].concat()),
+        ("cut short", good[..n - 3].to_vec()),
+    ];
+    for (what, bytes) in damaged {
+        std::fs::write(checkpoint.path(), bytes).unwrap();
+        match Run::with_checkpoint(&p, checkpoint.clone()) {
+            Err(RunError::Checkpoint(e @ CheckpointError::Unreadable { .. })) => {
+                let text = e.to_string();
+                assert!(
+                    text.contains("checksum") && text.contains("remove it"),
+                    "{what}: {text}"
+                );
+            }
+            Err(e) => panic!("{what}: {e}"),
+            Ok(_) => panic!("{what}: a damaged checkpoint was taken"),
+        }
+    }
+    std::fs::write(checkpoint.path(), &good).unwrap();
+    let resumed = Run::with_checkpoint(&p, checkpoint).unwrap();
+    assert_eq!(resumed.resumed_at(), Some(Stage::Sampling { blocks: 1 }));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
