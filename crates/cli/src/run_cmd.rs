@@ -193,10 +193,21 @@ pub fn run(args: &RunArgs) -> Result<()> {
         }
         rayon::ThreadPoolBuilder::new().num_threads(t).build_global().ok();
     }
-    let checkpoint = Checkpoint::at(args.out.join(CHECKPOINT));
-    let prepared = granseg_sim::Run::with_checkpoint(&params, checkpoint.clone())
-        .map_err(|e| UsageError(format!("{}: {e}", args.input.display())))?;
+    refuse_a_sweep_folder(&args.out)?;
     let fresh = crate::output::create_out(&args.out)?;
+    // Held to the end: no other run writes this folder meanwhile.
+    let lock = lock_out(&args.out, fresh)?;
+    let checkpoint = Checkpoint::at(args.out.join(CHECKPOINT));
+    let prepared = match granseg_sim::Run::with_checkpoint(&params, checkpoint.clone()) {
+        Ok(prepared) => prepared,
+        Err(e) => {
+            drop(lock);
+            if fresh {
+                std::fs::remove_dir(&args.out).ok();
+            }
+            return Err(UsageError(format!("{}: {e}", args.input.display())).into());
+        }
+    };
     let reporter = Reporter::new(args.quiet, Stop::install()?);
     if !args.quiet {
         for line in params.config.to_toml().lines().filter(|l| !l.trim().is_empty()) {
@@ -272,6 +283,38 @@ pub fn run(args: &RunArgs) -> Result<()> {
     checkpoint.remove()?;
     print_summary(&outcome.summary, &args.out);
     Ok(())
+}
+
+/// A run's folder is not a sweep's: `out` may not hold a sweep file or a sweep's points.
+fn refuse_a_sweep_folder(out: &Path) -> Result<()> {
+    if out.join("sweep.toml").is_file() || out.join("points").is_dir() {
+        return Err(UsageError(format!(
+            "--out = {}: this folder holds a sweep (sweep.toml, points/): give a run a folder of its own",
+            out.display()
+        ))
+        .into());
+    }
+    Ok(())
+}
+
+/// The lock of the run's folder, or a usage error if another process holds it (a folder just
+/// created for this run is removed again).
+fn lock_out(out: &Path, fresh: bool) -> Result<output::Lock> {
+    let failed = |why: String| {
+        if fresh {
+            std::fs::remove_dir(out).ok();
+        }
+        UsageError(why)
+    };
+    match output::Lock::folder(out) {
+        Ok(Some(lock)) => Ok(lock),
+        Ok(None) => Err(failed(format!(
+            "--out = {}: another granseg run is writing this folder: wait for it to end, or give another folder",
+            out.display()
+        ))
+        .into()),
+        Err(e) => Err(failed(format!("--out = {}: {e}", out.display())).into()),
+    }
 }
 
 /// A warning if `out` holds the results of another input (its summary.json's resolved input

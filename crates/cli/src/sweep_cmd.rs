@@ -157,6 +157,12 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         points.len(),
         args.out.display()
     );
+    if report.elsewhere > 0 {
+        eprintln!(
+            "note: {} points were being run by another process (their locks were held) and were left to it",
+            report.elsewhere
+        );
+    }
     if stopped > 0 {
         for f in &report.failures {
             eprintln!("error: {f}");

@@ -183,3 +183,100 @@ fn write_frame(w: &mut dyn Write, params: &Parameters, s: &Snapshot) -> io::Resu
     }
     Ok(())
 }
+
+/// An exclusive lock (`flock`), held while the value lives: one process at a time writes a
+/// folder's run, or runs a sweep's point. The operating system releases it when the process
+/// ends, however it ends, so a killed run leaves no stale lock.
+#[derive(Debug)]
+pub struct Lock {
+    file: File,
+    /// The lock file, removed when the lock is dropped (none for a folder's own lock).
+    path: Option<std::path::PathBuf>,
+}
+
+impl Lock {
+    /// Lock the folder `dir` itself (no file is written into it), or `None` if another
+    /// process holds it.
+    pub fn folder(dir: &Path) -> io::Result<Option<Lock>> {
+        let file = File::open(dir).map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", dir.display())))?;
+        Ok(Self::try_lock(file, dir)?.map(|file| Lock { file, path: None }))
+    }
+
+    /// Take the lock file `path` (created if missing), or `None` if another process holds
+    /// it. A lock file is removed by its holder when done; a file that was removed (or
+    /// replaced) between opening and locking it is opened again.
+    pub fn file(path: &Path) -> io::Result<Option<Lock>> {
+        Self::file_with(path, false)
+    }
+
+    /// [`Lock::file`], waiting for another holder to let go.
+    pub fn file_waiting(path: &Path) -> io::Result<Lock> {
+        Ok(Self::file_with(path, true)?.expect("a waiting lock is taken"))
+    }
+
+    fn file_with(path: &Path, wait: bool) -> io::Result<Option<Lock>> {
+        loop {
+            let file = std::fs::OpenOptions::new()
+                .create(true)
+                .truncate(false)
+                .write(true)
+                .open(path)
+                .map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", path.display())))?;
+            let file = if wait {
+                file.lock()
+                    .map_err(|e| io::Error::new(e.kind(), format!("{}: cannot be locked: {e}", path.display())))?;
+                file
+            } else {
+                let Some(file) = Self::try_lock(file, path)? else {
+                    return Ok(None);
+                };
+                file
+            };
+            if same_file(&file, path) {
+                return Ok(Some(Lock {
+                    file,
+                    path: Some(path.to_path_buf()),
+                }));
+            }
+        }
+    }
+
+    fn try_lock(file: File, path: &Path) -> io::Result<Option<File>> {
+        match file.try_lock() {
+            Ok(()) => Ok(Some(file)),
+            Err(std::fs::TryLockError::WouldBlock) => Ok(None),
+            Err(std::fs::TryLockError::Error(e)) => Err(io::Error::new(
+                e.kind(),
+                format!("{}: cannot be locked: {e}", path.display()),
+            )),
+        }
+    }
+}
+
+/// Whether `path` still names the open `file`.
+fn same_file(file: &File, path: &Path) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        match (file.metadata(), std::fs::metadata(path)) {
+            (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
+            _ => false,
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = (file, path);
+        true
+    }
+}
+
+impl Drop for Lock {
+    fn drop(&mut self) {
+        // Removed while still held: a process that opened it meanwhile finds it gone and
+        // opens the path again.
+        if let Some(path) = &self.path {
+            let _ = std::fs::remove_file(path);
+        }
+        let _ = self.file.unlock();
+    }
+}

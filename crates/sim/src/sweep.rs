@@ -301,6 +301,13 @@ enum PointEnd {
     Done,
     /// Stopped with the sweep (its checkpoint keeps what it did), or not started.
     Stopped,
+    /// Being run by another process (its lock is held).
+    Elsewhere,
+}
+
+/// The lock file of a point, held by the process that runs it.
+fn point_lock(point: &Point, dir: &Path) -> std::path::PathBuf {
+    dir.join("points").join(format!(".{}.lock", point.id))
 }
 
 /// Where a point keeps its checkpoint while it runs.
@@ -433,6 +440,8 @@ pub struct SweepReport {
     /// Points of this shard stopped with the sweep (`SweepObserver::cancelled`) or not
     /// started because of it.
     pub stopped: usize,
+    /// Points of this shard that another process was running (their locks were held).
+    pub elsewhere: usize,
 }
 
 /// Run every point of `points` (of this shard) that has no finished folder in `dir`, in
@@ -467,6 +476,11 @@ pub fn execute(
                 if observer.cancelled() {
                     return Ok(PointEnd::Stopped);
                 }
+                // Held while the point is looked at and run: no two processes run one point.
+                let lock = output::Lock::file(&point_lock(p, dir)).map_err(|e| format!("point [{}]: {e}", p.label))?;
+                let Some(_lock) = lock else {
+                    return Ok(PointEnd::Elsewhere);
+                };
                 if finished(p, dir).is_some() {
                     // Left if the sweep stopped between finishing the point and removing it.
                     point_checkpoint(p, dir).remove().ok();
@@ -501,6 +515,7 @@ pub fn execute(
             .collect()
     });
     let stopped = results.iter().filter(|r| matches!(r, Ok(PointEnd::Stopped))).count();
+    let elsewhere = results.iter().filter(|r| matches!(r, Ok(PointEnd::Elsewhere))).count();
     let failures = results.into_iter().filter_map(Result::err).collect();
     let summaries = if options.skip_merge {
         points.iter().map(|p| finished(p, dir)).collect()
@@ -511,6 +526,7 @@ pub fn execute(
         summaries,
         failures,
         stopped,
+        elsewhere,
     })
 }
 
@@ -518,6 +534,8 @@ pub fn execute(
 /// (nothing written) if some were computed by another granseg version.
 pub fn merge(points: &[Point], dir: &Path) -> std::io::Result<Vec<Option<Summary>>> {
     // Shards of two versions may have run at once (a job array across an upgrade).
+    // One merge at a time (shards and ranks share the folder).
+    let _lock = output::Lock::file_waiting(&dir.join(".results.lock"))?;
     refuse_other_versions(points, dir).map_err(|e| std::io::Error::other(e.0))?;
     let summaries: Vec<Option<Summary>> = points.iter().map(|p| finished(p, dir)).collect();
     write_results(&dir.join("results.csv"), points, &summaries)?;
