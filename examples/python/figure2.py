@@ -1,8 +1,10 @@
 """VGK14 Fig. 2 from Python: the theory's Lambda against alpha = alpha0 for mu = 1/2 and 2
 (Cases I and II), and one short DSMC run at alpha = 0.9, mu = 2 (Case I). Plots with
-matplotlib when it is installed; prints the numbers either way.
+matplotlib when it is installed; prints the numbers either way. From the repository root,
+with the package installed in a virtual environment (README, Python):
 
-    python examples/python/figure2.py
+    python3 -m venv .venv && .venv/bin/pip install ./python
+    .venv/bin/python examples/python/figure2.py
 """
 
 import numpy as np

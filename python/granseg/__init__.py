@@ -248,7 +248,17 @@ class Simulation:
         else:  # pragma: no cover
             import tomli as tomllib
         with open(path, "rb") as f:
-            return cls(tomllib.load(f))
+            data = f.read()
+        # As `granseg run` words it: the file, then what is wrong with it.
+        try:
+            text = data.decode("utf-8")
+        except UnicodeDecodeError:
+            raise ValueError(f"{os.fspath(path)}: stream did not contain valid UTF-8") from None
+        try:
+            settings = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as e:
+            raise ValueError(f"{os.fspath(path)}: {e}") from None
+        return cls(settings)
 
     def run(
         self,

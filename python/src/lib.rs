@@ -88,7 +88,7 @@ fn runtime_error(e: TheoryError) -> PyErr {
 /// point the theory cannot solve (no root of χ's equation at an extreme μ or ω) gives `nan`,
 /// and one RuntimeWarning says how many and why the first failed, as the CLI marks such rows
 /// "-" and warns: the other points of the array are kept.
-fn per_point<T: Send + Clone>(
+fn per_point<T: Send + Sync + Clone>(
     py: Python<'_>,
     arrays: [&PyReadonlyArray1<'_, f64>; 4],
     dim: i64,
@@ -102,19 +102,58 @@ fn per_point<T: Send + Clone>(
         slice(mu, "mu")?,
         slice(omega, "omega")?,
     );
-    let ms = mechanics(a, a0, m, o, dim_of(dim)?)?;
-    let results = interruptible(py, &ms, 1, f)?;
-    if let Some(first) = results.iter().find_map(|r| r.as_ref().err()) {
-        let failed = results.iter().filter(|r| r.is_err()).count();
-        let text = format!(
-            "{failed} of {} points have no solution and are NaN: {first}",
-            results.len()
-        );
+    let n = a.len();
+    if a0.len() != n || m.len() != n || o.len() != n {
+        return Err(value_error("alpha, alpha0, mu and omega must have the same length"));
+    }
+    let dim = dim_of(dim)?;
+    // In chunks, so that beside the inputs and the output only a chunk's worth is held.
+    const CHUNK: usize = 1 << 14;
+    let chunks: Vec<std::ops::Range<usize>> = (0..n).step_by(CHUNK).map(|s| s..(s + CHUNK).min(n)).collect();
+    let done = interruptible(py, &chunks, CHUNK, |range| -> Result<Chunk<T>, TheoryError> {
+        let mut chunk = Chunk {
+            values: Vec::with_capacity(range.len()),
+            failed: 0,
+            first: None,
+        };
+        for i in range.clone() {
+            let point = Mechanics::new(a[i], a0[i], m[i], o[i], dim)?;
+            match f(&point) {
+                Ok(v) => chunk.values.push(v),
+                Err(e) => {
+                    chunk.failed += 1;
+                    chunk.first.get_or_insert(e);
+                    chunk.values.push(nan.clone());
+                }
+            }
+        }
+        Ok(chunk)
+    })?;
+    let mut out = Vec::with_capacity(n);
+    let (mut failed, mut first) = (0, None);
+    for chunk in done {
+        let chunk = chunk.map_err(value_error)?;
+        out.extend(chunk.values);
+        failed += chunk.failed;
+        if first.is_none() {
+            first = chunk.first;
+        }
+    }
+    if let Some(first) = first {
+        let text = format!("{failed} of {n} points have no solution and are NaN: {first}");
         let text = std::ffi::CString::new(text).expect("no NUL in the message");
         let category = py.get_type::<pyo3::exceptions::PyRuntimeWarning>();
         PyErr::warn(py, &category, &text, 2)?;
     }
-    Ok(results.into_iter().map(|r| r.unwrap_or_else(|_| nan.clone())).collect())
+    Ok(out)
+}
+
+/// One chunk of a theory call: its values (NaN where the theory has no solution), how many
+/// failed, and why the first did.
+struct Chunk<T> {
+    values: Vec<T>,
+    failed: usize,
+    first: Option<TheoryError>,
 }
 
 /// χ = T0/T for every point (VGK14 eq. 3.3 for Case I; Grad USF for Case II).

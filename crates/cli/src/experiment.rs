@@ -14,28 +14,28 @@ pub struct ExperimentArgs {
     /// Built-in material: "steel" (sigma = 1 mm, m = 0.028304462 g, alpha = 0.95, VGK14 sec. V.A).
     #[arg(long, default_value = "steel")]
     pub material: String,
-    /// Ball diameter sigma in metres (overrides the material's).
+    /// Ball diameter sigma in metres, in (0, inf) (overrides the material's).
     #[arg(long, allow_hyphen_values = true)]
     pub sigma: Option<f64>,
-    /// Ball mass in kilograms (overrides the material's).
+    /// Ball mass in kilograms, in (0, inf) (overrides the material's).
     #[arg(long, allow_hyphen_values = true)]
     pub mass: Option<f64>,
-    /// Coefficient of restitution (overrides the material's; reported only).
+    /// Coefficient of restitution, in (0, 1] (overrides the material's; reported only).
     #[arg(long, allow_hyphen_values = true)]
     pub alpha: Option<f64>,
-    /// Packing fraction phi.
+    /// Packing fraction phi, in (0, 0.5) (sec. V asks for 1e-2 or less: a warning above).
     #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
     pub phi: f64,
-    /// B = lambda/h, the mean free path over the height.
+    /// B = lambda/h, the mean free path over the height, in (0, inf) (a warning above 0.1).
     #[arg(long, default_value_t = 0.1, allow_hyphen_values = true)]
     pub b: f64,
-    /// Wall vibration amplitude A in metres.
+    /// Wall vibration amplitude A in metres, in (0, inf) (a warning above the ball size).
     #[arg(long, default_value_t = 1e-3, allow_hyphen_values = true)]
     pub amplitude: f64,
-    /// Wall vibration frequency f in hertz.
+    /// Wall vibration frequency f in hertz, in (0, inf).
     #[arg(long, default_value_t = 80.0, allow_hyphen_values = true)]
     pub frequency: f64,
-    /// Gravitational acceleration g in m/s^2.
+    /// Gravitational acceleration g in m/s^2, in (0, inf).
     #[arg(long, default_value_t = 9.81, allow_hyphen_values = true)]
     pub g: f64,
     /// Output format (table, csv or json).

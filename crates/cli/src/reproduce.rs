@@ -317,7 +317,9 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
             shard: None,
             skip_merge: false,
         },
-        &Log { stop: Stop::install()? },
+        &Log {
+            stop: Stop::install(crate::interrupt::SWEEP_KEPT)?,
+        },
     )
     .map_err(crate::sweep_cmd::execute_error)?;
     if report.stopped > 0 {

@@ -208,11 +208,15 @@ pub fn run(args: &RunArgs) -> Result<()> {
             return Err(UsageError(format!("{}: {e}", args.input.display())).into());
         }
     };
-    let reporter = Reporter::new(args.quiet, Stop::install()?);
+    let kept = format!(
+        "{} holds the run up to its last save (at most a minute before; nothing if there was none yet), \
+         and the same command goes on from it",
+        checkpoint.path().display()
+    );
+    let reporter = Reporter::new(args.quiet, Stop::install(&kept)?);
     if !args.quiet {
-        for line in params.config.to_toml().lines().filter(|l| !l.trim().is_empty()) {
-            reporter.message(&format!("input: {line}"));
-        }
+        let text = std::fs::read_to_string(&args.input).unwrap_or_default();
+        reporter.message(&format!("input {}: {}", args.input.display(), compact(&text)));
     }
     if let Some(stage) = prepared.resumed_at() {
         reporter.message(&format!(
@@ -283,6 +287,43 @@ pub fn run(args: &RunArgs) -> Result<()> {
     checkpoint.remove()?;
     print_summary(&outcome.summary, &args.out);
     Ok(())
+}
+
+/// A TOML input on one line, as written (comments and blank lines left out): `engine =
+/// "dsmc"; case = "I"; [gas] alpha = 0.9; ...`.
+fn compact(text: &str) -> String {
+    let mut parts: Vec<String> = Vec::new();
+    let mut table = None;
+    for line in text
+        .lines()
+        .map(without_comment)
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+    {
+        if line.starts_with('[') {
+            table = Some(line.to_string());
+            continue;
+        }
+        parts.push(match table.take() {
+            Some(t) => format!("{t} {line}"),
+            None => line.to_string(),
+        });
+    }
+    parts.join("; ")
+}
+
+/// A TOML line without its comment (a `#` outside a string).
+fn without_comment(line: &str) -> &str {
+    let mut quoted = None;
+    for (i, c) in line.char_indices() {
+        match (quoted, c) {
+            (None, '#') => return &line[..i],
+            (None, '"' | '\'') => quoted = Some(c),
+            (Some(q), c) if c == q => quoted = None,
+            _ => {}
+        }
+    }
+    line
 }
 
 /// A run's folder is not a sweep's: `out` may not hold a sweep file or a sweep's points.
@@ -377,6 +418,20 @@ fn print_summary(s: &Summary, out: &Path) {
         eprintln!(
             "warning: no error bars: they need at least 4 sampling blocks in which every bulk bin saw an \
              impurity; sample longer, or give more output.blocks or impurities"
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_input_is_echoed_on_one_line_as_written() {
+        let text = "# a comment\nengine = \"dsmc\"  # the engine\n\n[run]\nwarmup = 100\nsample = 4e2\n[md]\nphi = 0.01\nname = \"a # b\"\n";
+        assert_eq!(
+            compact(text),
+            "engine = \"dsmc\"; [run] warmup = 100; sample = 4e2; [md] phi = 0.01; name = \"a # b\""
         );
     }
 }

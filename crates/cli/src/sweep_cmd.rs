@@ -105,7 +105,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
     let reporter = Reporter {
         bar,
         quiet: args.quiet,
-        stop: Stop::install()?,
+        stop: Stop::install(crate::interrupt::SWEEP_KEPT)?,
     };
     let ranks = Ranks::start();
     if ranks.size > 1 && shard.is_some() {

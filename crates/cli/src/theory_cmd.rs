@@ -114,10 +114,11 @@ pub struct PointArgs {
     /// Impurity-gas coefficient of restitution alpha0, in (0, 1].
     #[arg(long, default_value = "0.9", value_parser = values::alpha0, allow_hyphen_values = true)]
     pub alpha0: values::Values,
-    /// Mass ratio mu = m0/m > 0.
+    /// Mass ratio mu = m0/m, in (0, inf): the theory holds for any positive value (a
+    /// simulation takes [1e-3, 1e3], what its particles and time step can resolve).
     #[arg(long, default_value = "2", value_parser = values::mu, allow_hyphen_values = true)]
     pub mu: values::Values,
-    /// Diameter ratio omega = sigma0/sigma > 0.
+    /// Diameter ratio omega = sigma0/sigma, in (0, inf) (a simulation takes [1e-2, 1e2]).
     #[arg(long, default_value = "1", value_parser = values::omega, allow_hyphen_values = true)]
     pub omega: values::Values,
     #[command(flatten)]
@@ -143,13 +144,13 @@ pub struct MarginalArgs {
     /// Impurity-gas coefficient of restitution alpha0, in (0, 1].
     #[arg(long, default_value = "0.7", value_parser = values::alpha0, allow_hyphen_values = true)]
     pub alpha0: values::Values,
-    /// Diameter ratio omega = sigma0/sigma > 0.
+    /// Diameter ratio omega = sigma0/sigma, in (0, inf).
     #[arg(long, default_value = "0.5:2:7", value_parser = values::omega, allow_hyphen_values = true)]
     pub omega: values::Values,
-    /// Lower end of the mass ratios scanned for sign changes of Lambda.
+    /// Lower end of the mass ratios scanned for sign changes of Lambda, in (0, inf).
     #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
     pub mu_min: f64,
-    /// Upper end of the scan.
+    /// Upper end of the scan, in (mu_min, inf).
     #[arg(long, default_value_t = 100.0, allow_hyphen_values = true)]
     pub mu_max: f64,
     /// Log-spaced scan points, in [2, 1000000] (neighbours are refined by Brent's method).
@@ -163,14 +164,15 @@ pub struct MarginalArgs {
 pub struct ProfileArgs {
     #[command(flatten)]
     pub point: PointArgs,
-    /// Wall temperature ratio T+/T-.
+    /// Wall temperature ratio T+/T-, in (0, inf) but 1 (the profiles need a gradient).
     #[arg(long, default_value_t = 5.0, allow_hyphen_values = true)]
     pub t_ratio: f64,
-    /// Wall separation h in mean free paths of the mean density.
+    /// Wall separation h in mean free paths of the mean density, in (0, inf).
     #[arg(long, default_value_t = 15.0, allow_hyphen_values = true)]
     pub h: f64,
-    /// Number of equally spaced positions from y = -h/2 to h/2.
-    #[arg(long, default_value_t = 31, value_parser = clap::value_parser!(u32).range(2..))]
+    /// Number of equally spaced positions from y = -h/2 to h/2, in [2, 1000000]; the table
+    /// holds one row per position and combination of the parameters, at most 1,000,000.
+    #[arg(long, default_value_t = 31, value_parser = clap::value_parser!(u32).range(2..=1_000_000))]
     pub points: u32,
 }
 
@@ -389,12 +391,15 @@ pub fn marginal_rows(
     scan: &MarginalScan,
 ) -> Result<Table> {
     let mut t = Table::new(title, vec!["alpha", "alpha0", "omega", "dim", "case", "mu_c", "roots"]);
+    let total = alphas.len() * alpha0s.len() * omegas.len() * cases.len();
+    let mut progress = Progress::new(total, "curves");
     for &alpha in alphas {
         for &alpha0 in alpha0s {
             for &omega in omegas {
                 let base = Mechanics::new(alpha, alpha0, 1.0, omega, dim)?;
                 for &case in cases {
                     let roots = marginal_mu(&base, case, scan)?;
+                    progress.one_more();
                     t.push(vec![
                         alpha.into(),
                         alpha0.into(),
@@ -409,6 +414,41 @@ pub fn marginal_rows(
         }
     }
     Ok(t)
+}
+
+/// Log lines on stderr for a long table: one every 5 seconds, none for a table done sooner.
+struct Progress {
+    done: usize,
+    total: usize,
+    what: &'static str,
+    start: std::time::Instant,
+    last: std::time::Instant,
+}
+
+impl Progress {
+    fn new(total: usize, what: &'static str) -> Self {
+        let now = std::time::Instant::now();
+        Progress {
+            done: 0,
+            total,
+            what,
+            start: now,
+            last: now,
+        }
+    }
+
+    fn one_more(&mut self) {
+        self.done += 1;
+        if self.last.elapsed().as_secs_f64() >= 5.0 {
+            self.last = std::time::Instant::now();
+            let seconds = self.start.elapsed().as_secs_f64();
+            let left = seconds / self.done as f64 * (self.total - self.done) as f64;
+            eprintln!(
+                "[granseg] {} of {} {}, {seconds:.0} s, about {left:.0} s to go",
+                self.done, self.total, self.what
+            );
+        }
+    }
 }
 
 const PROFILE_UNITS: &str =
@@ -434,6 +474,16 @@ struct ProfileData {
 
 fn profile_data(p: &ProfileArgs) -> Result<Vec<ProfileData>> {
     let geometry = LtuProfile::new(p.t_ratio, p.h)?;
+    // One row per position and point: bounded as every table, before anything is computed.
+    let q = &p.point;
+    check_rows(&[
+        p.points as usize,
+        q.alpha.len(),
+        q.alpha0.len(),
+        q.mu.len(),
+        q.omega.len(),
+        q.common.case.cases().len(),
+    ])?;
     let y = granseg_core::grid::linspace(-0.5 * p.h, 0.5 * p.h, p.points as usize);
     let mut out = Vec::new();
     for (m, case) in points(&p.point)? {

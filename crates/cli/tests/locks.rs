@@ -158,3 +158,76 @@ fn a_sweep_leaves_a_held_point_to_its_holder() {
     assert!(String::from_utf8_lossy(&third.stdout).contains("2 of 2 points finished"));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A second SIGINT (or SIGTERM) quits at once with exit code 130, and says what was kept.
+#[test]
+fn a_second_interrupt_says_what_was_kept() {
+    use std::io::{BufRead, BufReader};
+    let dir = scratch("twice");
+    let run_input = dir.join("in.toml");
+    // Tenths of the warmup of ~0.5 s: the second signal comes before the first stops the run.
+    std::fs::write(&run_input, input(20000, 100000).replace("warmup = 2", "warmup = 1000")).unwrap();
+    let out = dir.join("out");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_granseg"))
+        .args(["run", run_input.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut log = BufReader::new(child.stderr.take().unwrap()).lines();
+    // The handlers are installed once the input is echoed.
+    for line in log.by_ref() {
+        if line.unwrap().contains("input ") {
+            break;
+        }
+    }
+    for _ in 0..2 {
+        let sent = Command::new("kill")
+            .args(["-INT", &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(sent.success());
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let rest: Vec<String> = log.map(Result::unwrap).collect();
+    assert_eq!(child.wait().unwrap().code(), Some(130), "{rest:?}");
+    let said = rest.join("\n");
+    assert!(said.contains("interrupted again: quit at once;"), "{said}");
+    assert!(
+        said.contains("checkpoint.bin holds the run up to its last save"),
+        "{said}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// An out-of-range seed names the seed's range, and an error echoing a huge value cuts it.
+#[test]
+fn messages_name_the_seeds_range_and_cut_long_values() {
+    let dir = scratch("messages");
+    let path = dir.join("in.toml");
+    for (seed, what) in [("-1", "integer `-1`"), ("1e30", "floating point")] {
+        std::fs::write(
+            &path,
+            input(500, 4).replace("case = \"I\"", &format!("case = \"I\"\nseed = {seed}")),
+        )
+        .unwrap();
+        let o = granseg(&["run", path.to_str().unwrap()]);
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{stderr}");
+        assert!(
+            stderr.contains(what) && stderr.contains("[0, 18446744073709551615]"),
+            "{stderr}"
+        );
+    }
+    let huge = "x".repeat(10_000_000);
+    std::fs::write(
+        &path,
+        input(500, 4).replace("case = \"I\"", &format!("case = \"{huge}\"")),
+    )
+    .unwrap();
+    let o = granseg(&["run", path.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr.len() < 400 && stderr.contains("xxxx…"), "{} bytes", stderr.len());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

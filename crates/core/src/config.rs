@@ -14,8 +14,8 @@ pub struct Config {
     pub dim: u32,
     /// "I" (white noise), "II" (shear) or "none" (walls only).
     pub case: String,
-    /// Seed of the random number streams; default 1.
-    #[serde(default = "default_seed", deserialize_with = "whole::required")]
+    /// Seed of the random number streams, a whole number in [0, 2^64 − 1]; default 1.
+    #[serde(default = "default_seed", deserialize_with = "whole::seed")]
     pub seed: u64,
     pub gas: GasConfig,
     pub impurity: ImpurityConfig,
@@ -157,20 +157,33 @@ mod whole {
     use serde::de::{self, Deserializer, Visitor};
     use std::marker::PhantomData;
 
-    struct Whole<T>(PhantomData<T>);
+    /// A count of type `T`, described as `expected` in errors.
+    struct Whole<T> {
+        expected: &'static str,
+        kind: PhantomData<T>,
+    }
+
+    /// What a count is, in errors.
+    const EXPECTED: &str = "a whole number (such as 20000 or 2e4)";
 
     impl<T: TryFrom<u64>> Whole<T> {
-        fn fit<E: de::Error>(self, v: u64, shown: &dyn std::fmt::Display) -> Result<T, E> {
-            T::try_from(v).map_err(|_| E::custom(format!("{shown} is too large: expected {}", Self::EXPECTED)))
+        fn new(expected: &'static str) -> Self {
+            Whole {
+                expected,
+                kind: PhantomData,
+            }
         }
-        const EXPECTED: &'static str = "a whole number (such as 20000 or 2e4)";
+
+        fn fit<E: de::Error>(self, v: u64, shown: &dyn std::fmt::Display) -> Result<T, E> {
+            T::try_from(v).map_err(|_| E::custom(format!("{shown} is too large: expected {}", self.expected)))
+        }
     }
 
     impl<T: TryFrom<u64>> Visitor<'_> for Whole<T> {
         type Value = T;
 
         fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-            f.write_str(Self::EXPECTED)
+            f.write_str(self.expected)
         }
 
         fn visit_u64<E: de::Error>(self, v: u64) -> Result<T, E> {
@@ -195,7 +208,14 @@ mod whole {
     }
 
     pub fn required<'de, D: Deserializer<'de>, T: TryFrom<u64>>(d: D) -> Result<T, D::Error> {
-        d.deserialize_any(Whole(PhantomData))
+        d.deserialize_any(Whole::new(EXPECTED))
+    }
+
+    /// The seed: any whole number a u64 holds.
+    pub fn seed<'de, D: Deserializer<'de>>(d: D) -> Result<u64, D::Error> {
+        d.deserialize_any(Whole::new(
+            "a whole number in [0, 18446744073709551615] (such as 1 or 2014)",
+        ))
     }
 
     /// An optional count: a whole number, or null (JSON's unset, as in a summary's `input`;
@@ -206,7 +226,7 @@ mod whole {
         type Value = Option<T>;
 
         fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-            f.write_str(Whole::<T>::EXPECTED)
+            f.write_str(EXPECTED)
         }
 
         fn visit_none<E: de::Error>(self) -> Result<Option<T>, E> {
@@ -251,6 +271,18 @@ impl std::fmt::Display for SyntaxError {
     }
 }
 
+/// `text` cut to about `most` characters (whole characters, "…" where it was cut), so that an
+/// error echoing a value stays one readable line.
+pub fn clip(text: &str, most: usize) -> String {
+    match text.char_indices().nth(most) {
+        Some((end, _)) => format!("{}…", &text[..end]),
+        None => text.to_string(),
+    }
+}
+
+/// The most characters of a value or line an error echoes.
+pub const ECHO: usize = 80;
+
 impl SyntaxError {
     /// The error of reading `text` as TOML, at its line and column.
     pub fn of(text: &str, e: &toml::de::Error) -> Self {
@@ -267,9 +299,10 @@ impl SyntaxError {
             text: if whole {
                 String::new()
             } else {
-                text.lines().nth(line - 1).unwrap_or("").trim().to_string()
+                clip(text.lines().nth(line - 1).unwrap_or("").trim(), ECHO)
             },
-            message,
+            // The message quotes the value it could not take: a long one is cut too.
+            message: clip(&message, 3 * ECHO),
         }
     }
 }

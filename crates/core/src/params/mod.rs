@@ -37,7 +37,7 @@ impl std::error::Error for ParameterError {}
 fn bad(key: &str, value: impl fmt::Display, allowed: &str) -> ParameterError {
     ParameterError {
         key: key.to_string(),
-        value: value.to_string(),
+        value: crate::config::clip(&value.to_string(), crate::config::ECHO),
         allowed: allowed.to_string(),
     }
 }
