@@ -744,8 +744,13 @@ fn unbalanced_case_ii_walls_are_a_warning() {
     let input = dir.join("in.toml");
     let case_ii = TINY.replace("case = \"I\"", "case = \"II\"");
     let fixed = case_ii.replace("t_ratio = 3.0", "t_ratio = 3.0\nu_plus = 2.0\nu_minus = -2.0");
+    // The calibration needs a warmup to balance the walls, the longer the smaller the system
+    // (its rounds are noisy): at 2000 particles, of seeds 1-6, two had a warning after 5
+    // collisions per particle (an uneven q_y), two after 60 and one after 100 (imbalances of
+    // 11-16%), none after 150 (imbalances within ±7%).
+    let calibrated = case_ii.replace("warmup = 5", "warmup = 150");
     let out = dir.join("out");
-    for (text, warned) in [(fixed, true), (case_ii, false)] {
+    for (text, warned) in [(fixed, true), (calibrated, false)] {
         std::fs::write(&input, text).unwrap();
         let stderr = run_quiet(&input, &out);
         let summary: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();

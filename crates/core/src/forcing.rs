@@ -7,6 +7,13 @@
 //! `memory` kicks, of the gas energy L̄ lost there between two kicks and of its gas count N̄;
 //! at a kick every particle of the slab gets an independent Gaussian velocity change of
 //! variance s² = 2L̄/(d N̄) per component, so that the gas gains d N̄ s²/2 = L̄ on average.
+//!
+//! Independent kicks are the Fokker–Planck operator's own discretisation: each particle's
+//! velocity diffuses on its own, with the same ξ² for both species (VGK14 sec. III.A). The
+//! momentum is conserved on average (eq. 2.14), not kick by kick: a variant that took each
+//! slab's mean kick away would conserve it exactly but lower the gas's variance by a
+//! fraction 1/N̄ (and the tracers', which are not part of the slab's momentum, would need
+//! another variance). An impurity identical to the gas gets the gas's kicks either way.
 
 use crate::random::{normal, Xoshiro};
 use serde::{Deserialize, Serialize};

@@ -6,13 +6,21 @@
 //! 3. gas–gas collisions, Bird's no-time-counter scheme: per cell ½N_c(N_c−1)·k·g_max·Δt
 //!    candidate pairs, each accepted with probability g/g_max;
 //! 4. impurity–gas collisions, the same scheme with N0_c·N_c pairs and the impurity's
-//!    cross-section ((1+ω)/2)^{d−1}; the gas does not feel them (Boltzmann–Lorentz);
+//!    cross-section ((1+ω)/2)^{d−1}; the gas does not feel them (Boltzmann–Lorentz). Steps
+//!    3 and 4 are one: in each cell the impurities' candidates are spread evenly among the
+//!    gas's, so that an impurity meets the gas at every stage of the step's cooling, as the
+//!    gas's own collisions do. Had they all come after the gas's, an impurity would see a gas
+//!    a fraction ζΔt/2 colder than the gas sees itself, and an impurity identical to the gas
+//!    would be colder than it by about as much (docs/VALIDATION.md);
 //! 5. Case I: the white noise of `granseg_core::forcing`, a kick every step, each collision
 //!    cell a slab: Gaussian kicks of variance s_c² = ξ_c²Δt per velocity component for every
 //!    particle of cell c, both species alike, with s_c² = 2L̄_c/(d N̄_c) from running averages
 //!    (memory `forcing_memory` steps) of the gas energy lost there per step and of its
 //!    occupation;
-//! 6. sampling at mid-flight positions y + v_yΔt/2 (the velocities of the coming flight).
+//! 6. sampling at mid-flight positions y + v_yΔt/2 (the velocities of the coming flight);
+//!    in Case I both before and after the kick: between kicks the moments of each species
+//!    fall by its fraction of the step's loss and the kick restores them, and sampled after
+//!    the kicks only, χ would be biased by (μ/χ − 1)ζΔt/2, as in the MD engine.
 //!
 //! Units: λ̄ = 1 (so n̄σ^{d−1} is [`Dim::mean_free_path_factor`]), T− = 1, m = 1; the
 //! candidate rate per pair is k = σ_T n̄ h/(N Δy_c) = cells/(√2 N) for both d = 2 and 3.
@@ -142,7 +150,11 @@ pub struct Dsmc {
     forcing: Option<WhiteNoise>,
     bottom: Wall,
     top: Wall,
+    /// The gas's random stream, and the impurities' own (2^128 draws ahead): the gas never
+    /// draws a number that depends on the impurities, so it runs the same whatever their
+    /// number or state (Boltzmann–Lorentz: the gas does not feel them).
     rng: Xoshiro,
+    tracer_rng: Xoshiro,
     time: f64,
     steps: u64,
     collisions: u64,
@@ -186,6 +198,11 @@ impl Dsmc {
                 temperature: params.t_ratio,
                 speed: u_plus,
             },
+            tracer_rng: {
+                let mut r = rng.clone();
+                r.jump();
+                r
+            },
             rng,
             time: 0.0,
             steps: 0,
@@ -195,7 +212,7 @@ impl Dsmc {
         };
         let start = InitialProfile::new(params.t_ratio, h, u_minus, u_plus);
         engine.gas = start.draw(1.0, params.particles, m.dim, &mut engine.rng);
-        engine.impurities = start.draw(m.mu, params.dsmc.impurities, m.dim, &mut engine.rng);
+        engine.impurities = start.draw(m.mu, params.dsmc.impurities, m.dim, &mut engine.tracer_rng);
         let centre = |c: usize| -0.5 * h + (c as f64 + 0.5) * h / cells as f64;
         engine.g_max = (0..cells).map(|c| 5.0 * start.temperature(centre(c)).sqrt()).collect();
         engine.g_max0 = (0..cells)
@@ -295,21 +312,27 @@ impl Dsmc {
             Some(b) => fly::<true>(&mut self.gas, &flight, &mut self.rng, Some(b), weight),
             None => fly::<false>(&mut self.gas, &flight, &mut self.rng, None, weight),
         }
-        fly::<false>(&mut self.impurities, &flight, &mut self.rng, None, weight);
+        fly::<false>(&mut self.impurities, &flight, &mut self.tracer_rng, None, weight);
         self.gas.sort(self.cells);
         self.impurities.sort(self.cells);
         if self.steps.is_multiple_of(REORDER_EVERY) {
             self.gas.reorder();
             self.impurities.reorder();
         }
-        self.collide_gas(block.as_deref_mut(), weight);
-        self.collide_impurities();
+        self.collide(block.as_deref_mut(), weight);
+        let sampled = self.steps.is_multiple_of(self.sample_every);
         if self.forcing.is_some() {
+            // The moments fall by a fraction ζΔt in the collisions and the kick restores them:
+            // sampled before and after it, they are taken at the middle of that sawtooth, its
+            // mean over the step (to second order in ζΔt).
+            if let (true, Some(b)) = (sampled, block.as_deref_mut()) {
+                self.sample(b);
+            }
             self.force(block.as_deref_mut(), weight);
         }
         if let Some(b) = block {
             b.time += self.dt;
-            if self.steps.is_multiple_of(self.sample_every) {
+            if sampled {
                 self.sample(b);
             }
         }
@@ -317,86 +340,118 @@ impl Dsmc {
         self.steps += 1;
     }
 
-    fn collide_gas(&mut self, mut block: Option<&mut Block>, weight: f64) {
+    /// Steps 3 and 4, cell by cell: the cell's gas–gas and impurity–gas candidates (Bird's
+    /// no-time-counter numbers), the impurities' spread evenly among the gas's (the k-th of
+    /// each kind at (k + ½)/count of the step), so that an impurity meets the gas at every
+    /// stage of its cooling within the step, as a gas particle does.
+    fn collide(&mut self, mut block: Option<&mut Block>, weight: f64) {
         self.cell_loss.clear();
         self.cell_loss.resize(self.cells, 0.0);
-        let Dsmc {
-            gas,
-            rng,
-            g_max,
-            remainder,
-            cell_loss,
-            ..
-        } = self;
         for c in 0..self.cells {
-            let (a, b) = gas.range(c);
-            let n = b - a;
-            if n < 2 {
-                continue;
-            }
-            let expected = 0.5 * (n * (n - 1)) as f64 * self.pair_rate * g_max[c] * self.dt + remainder[c];
-            let candidates = expected.floor();
-            remainder[c] = expected - candidates;
-            for _ in 0..candidates as u64 {
-                let k1 = below(rng, n);
-                let mut k2 = below(rng, n - 1);
-                if k2 >= k1 {
-                    k2 += 1;
-                }
-                let (i, j) = (gas.order[a + k1] as usize, gas.order[a + k2] as usize);
-                let (g, speed) = relative(&gas.v[i], &gas.v[j]);
-                if speed > g_max[c] {
-                    g_max[c] = speed;
-                }
-                if uniform(rng) * g_max[c] < speed {
-                    let s = impact(g, self.dim, rng);
-                    let (vi, vj) = pair_mut(&mut gas.v, i, j);
-                    let loss = gas_pair(vi, vj, s, self.alpha);
-                    self.collisions += 1;
-                    cell_loss[c] += loss;
-                    if let Some(blk) = block.as_deref_mut() {
-                        let bin = blk.geometry.bin(gas.y[i]);
-                        blk.cooling[bin] += loss * weight;
-                        blk.collisions += 1;
-                    }
+            let (gas, tracer) = (self.gas_candidates(c), self.tracer_candidates(c));
+            let (mut k, mut k0) = (0u64, 0u64);
+            while k < gas || k0 < tracer {
+                let gas_next =
+                    k < gas && (k0 == tracer || (k as f64 + 0.5) * tracer as f64 <= (k0 as f64 + 0.5) * gas as f64);
+                if gas_next {
+                    self.gas_candidate(c, block.as_deref_mut(), weight);
+                    k += 1;
+                } else {
+                    self.tracer_candidate(c);
+                    k0 += 1;
                 }
             }
         }
     }
 
-    fn collide_impurities(&mut self) {
+    /// The gas–gas candidate pairs of cell c this step: ½N(N−1)·k·g_max·Δt, the fraction
+    /// carried to the next step.
+    fn gas_candidates(&mut self, c: usize) -> u64 {
+        let (a, b) = self.gas.range(c);
+        let n = b - a;
+        if n < 2 {
+            return 0;
+        }
+        let expected = 0.5 * (n * (n - 1)) as f64 * self.pair_rate * self.g_max[c] * self.dt + self.remainder[c];
+        let candidates = expected.floor();
+        self.remainder[c] = expected - candidates;
+        candidates as u64
+    }
+
+    /// The impurity–gas candidate pairs of cell c this step: N0·N·k·s_ω·g_max0·Δt.
+    fn tracer_candidates(&mut self, c: usize) -> u64 {
+        let (a, b) = self.gas.range(c);
+        let (a0, b0) = self.impurities.range(c);
+        let (n, n0) = (b - a, b0 - a0);
+        if n == 0 || n0 == 0 {
+            return 0;
+        }
+        let rate = self.pair_rate * self.cross_section * self.dt;
+        let expected = (n * n0) as f64 * rate * self.g_max0[c] + self.remainder0[c];
+        let candidates = expected.floor();
+        self.remainder0[c] = expected - candidates;
+        candidates as u64
+    }
+
+    /// One gas–gas candidate of cell c, accepted with probability g/g_max.
+    #[inline]
+    fn gas_candidate(&mut self, c: usize, block: Option<&mut Block>, weight: f64) {
+        let Dsmc {
+            gas,
+            rng,
+            g_max,
+            cell_loss,
+            ..
+        } = self;
+        let (a, b) = gas.range(c);
+        let n = b - a;
+        let k1 = below(rng, n);
+        let mut k2 = below(rng, n - 1);
+        if k2 >= k1 {
+            k2 += 1;
+        }
+        let (i, j) = (gas.order[a + k1] as usize, gas.order[a + k2] as usize);
+        let (g, speed) = relative(&gas.v[i], &gas.v[j]);
+        if speed > g_max[c] {
+            g_max[c] = speed;
+        }
+        if uniform(rng) * g_max[c] < speed {
+            let s = impact(g, self.dim, rng);
+            let (vi, vj) = pair_mut(&mut gas.v, i, j);
+            let loss = gas_pair(vi, vj, s, self.alpha);
+            self.collisions += 1;
+            cell_loss[c] += loss;
+            if let Some(blk) = block {
+                let bin = blk.geometry.bin(gas.y[i]);
+                blk.cooling[bin] += loss * weight;
+                blk.collisions += 1;
+            }
+        }
+    }
+
+    /// One impurity–gas candidate of cell c, accepted with probability g/g_max0; the gas does
+    /// not feel it (Boltzmann–Lorentz).
+    #[inline]
+    fn tracer_candidate(&mut self, c: usize) {
         let Dsmc {
             gas,
             impurities,
-            rng,
+            tracer_rng: rng,
             g_max0,
-            remainder0,
             ..
         } = self;
-        let rate = self.pair_rate * self.cross_section * self.dt;
-        for c in 0..self.cells {
-            let (a, b) = gas.range(c);
-            let (a0, b0) = impurities.range(c);
-            let (n, n0) = (b - a, b0 - a0);
-            if n == 0 || n0 == 0 {
-                continue;
-            }
-            let expected = (n * n0) as f64 * rate * g_max0[c] + remainder0[c];
-            let candidates = expected.floor();
-            remainder0[c] = expected - candidates;
-            for _ in 0..candidates as u64 {
-                let i = impurities.order[a0 + below(rng, n0)] as usize;
-                let j = gas.order[a + below(rng, n)] as usize;
-                let (g, speed) = relative(&impurities.v[i], &gas.v[j]);
-                if speed > g_max0[c] {
-                    g_max0[c] = speed;
-                }
-                if uniform(rng) * g_max0[c] < speed {
-                    let s = impact(g, self.dim, rng);
-                    tracer(&mut impurities.v[i], s, self.tracer_kick);
-                    self.impurity_collisions += 1;
-                }
-            }
+        let (a, b) = gas.range(c);
+        let (a0, b0) = impurities.range(c);
+        let i = impurities.order[a0 + below(rng, b0 - a0)] as usize;
+        let j = gas.order[a + below(rng, b - a)] as usize;
+        let (g, speed) = relative(&impurities.v[i], &gas.v[j]);
+        if speed > g_max0[c] {
+            g_max0[c] = speed;
+        }
+        if uniform(rng) * g_max0[c] < speed {
+            let s = impact(g, self.dim, rng);
+            tracer(&mut impurities.v[i], s, self.tracer_kick);
+            self.impurity_collisions += 1;
         }
     }
 
@@ -407,7 +462,14 @@ impl Dsmc {
         let sd = forcing.update(&self.cell_loss, occupation, self.dim.d());
         let components = self.dim.get() as usize;
         kick(&mut self.gas, &sd, components, &mut self.rng, block, weight);
-        kick(&mut self.impurities, &sd, components, &mut self.rng, None, weight);
+        kick(
+            &mut self.impurities,
+            &sd,
+            components,
+            &mut self.tracer_rng,
+            None,
+            weight,
+        );
     }
 
     fn sample(&self, block: &mut Block) {

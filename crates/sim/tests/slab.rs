@@ -17,13 +17,16 @@ fn kappa_chapman_enskog() -> f64 {
 fn elastic_fourier_flow() {
     // Near the Navier–Stokes regime (h = 30 mean free paths, T+/T− = 2: local Knudsen number
     // λ∂ln T/∂y ≈ 0.03), away from the Knudsen layers (5 local mean free paths). There
-    // q_y = −κ0 √T ∂T/∂y = −(2/3) κ0 ∂(T^{3/2})/∂y with κ0 the Chapman–Enskog value. Seeds
-    // 7-10 give κ0/κ_CE = 0.995, 0.992, 1.007, 0.989: a standard deviation of 0.8%, so 3σ is
-    // 2.4%; the DSMC discretisation error (cells of 0.1 λ̄, Δt = τ/20) is below 1%: within
-    // the 3%. It needs ~100 particles per cell: at ~30 per cell DSMC's correlations
-    // lower κ0 by ~3.5% (0.963, 0.985, 0.947 for three seeds). The uniformity bounds are
-    // 2.4-3x the largest of the same four seeds: T^{3/2} residual 0.0031-0.0037 (bound 0.01),
-    // q_y spread 0.0060-0.0084 (0.02), P_yy spread 2.2e-4-3.3e-4 (0.001).
+    // q_y = −κ0 √T ∂T/∂y = −(2/3) κ0 ∂(T^{3/2})/∂y with κ0 the Chapman–Enskog value. Sampled
+    // for 400 collisions per particle, seeds 7-18 gave κ0/κ_CE with a standard deviation of
+    // 2.2% (0.963 to 1.042, mean 1.005); the noise falls as the sampling grows (seeds 7 and 8:
+    // 0.963 and 1.042 at 400, 0.983 and 1.004 at 1600), so the test samples 1600, where 3% is
+    // about 2.7 standard deviations. The DSMC discretisation error (cells of 0.1 λ̄,
+    // Δt = τ/20) is below 1%. It needs ~100 particles per cell: at ~30 per cell DSMC's
+    // correlations lower κ0 by ~3.5%. The uniformity bounds are 2.4-3x the largest of four
+    // seeds sampled for 400 (T^{3/2} residual 0.0031-0.0037, bound 0.01; q_y spread
+    // 0.0060-0.0084, bound 0.02; P_yy spread 2.2e-4-3.3e-4, bound 0.001); at 1600 seed 7
+    // gives 0.0015, 0.0022 and 1.4e-4.
     let p = params(&input(
         "none",
         1.0,
@@ -31,7 +34,7 @@ fn elastic_fourier_flow() {
         1.0,
         30.0,
         2.0,
-        "particles = 30000\nwarmup = 400\nsample = 400",
+        "particles = 30000\nwarmup = 400\nsample = 1600",
         "[output]\nbulk_exclusion = 5.0",
     ));
     let o = run(&p);
@@ -132,48 +135,87 @@ fn equal_wall_temperatures_have_no_lambda() {
 
 const VALIDATION_RUN: &str = "particles = 20000\nwarmup = 300\nsample = 800\nreplicas = 2";
 
-/// χ = 1 and Λ = 0 for an impurity identical to the gas. Tolerances: 3 standard errors, and
-/// for χ the bias of a finite number of particles per cell (DSMC correlations, FORMULAS.md
-/// sec. 8): this run with seeds 1-8 gave χ − 1 = −2.5e-3 (Case I) and −3.5e-3 (Case II), both
-/// with a spread of 0.6e-3 over the seeds, allowed as 5e-3. (Λ: −0.001 and −0.003, spreads
-/// 0.011 and 0.007, within the runs' error bars of ~0.009.)
-fn identical_tracer(case: &str) {
-    let o = run(&params(&input(case, 0.9, 0.9, 1.0, 15.0, 5.0, VALIDATION_RUN, "")));
+/// The run of the identical-tracer tests: 30000 gas particles and 60000 tracers per replica,
+/// the default cells (150) and time step (0.05 mean free times).
+const IDENTICAL_TRACER_RUN: &str = "particles = 30000\nwarmup = 300\nsample = 1000\nreplicas = 2";
+
+/// An impurity identical to the gas (μ = ω = 1, α0 = α) is a gas particle with a label: χ = 1
+/// and Λ = 0 exactly in the kinetic equations, so within 3 of the run's standard errors, with
+/// no allowance (χ's are ~2e-4 here). A step that treats the two unlike (the impurities'
+/// collisions all after the gas's) fails it (docs/VALIDATION.md).
+fn identical_tracer(case: &str, alpha: f64, extra: &str) {
+    let o = run(&params(&input(
+        case,
+        alpha,
+        alpha,
+        1.0,
+        15.0,
+        5.0,
+        IDENTICAL_TRACER_RUN,
+        &format!("[dsmc]\nimpurities = 60000\n{extra}"),
+    )));
     let (chi, chi_err) = (num(&o, "chi"), num(&o, "chi_err"));
     let (lambda, lambda_err) = (num(&o, "lambda"), num(&o, "lambda_err"));
     assert!(
-        (chi - 1.0).abs() < 3.0 * chi_err + 5e-3,
-        "case {case}: χ = {chi} ± {chi_err}"
+        (chi - 1.0).abs() < 3.0 * chi_err,
+        "case {case}, α = {alpha}: χ = {chi} ± {chi_err}"
     );
     assert!(
         lambda.abs() < 3.0 * lambda_err,
-        "case {case}: Λ = {lambda} ± {lambda_err}"
+        "case {case}, α = {alpha}: Λ = {lambda} ± {lambda_err}"
     );
 }
 
 #[test]
-#[ignore = "validation: ~20 s in release"]
+#[ignore = "validation: ~1 min in release"]
 fn identical_tracer_case_i() {
-    identical_tracer("I");
+    identical_tracer("I", 0.9, "");
 }
 
 #[test]
-#[ignore = "validation: ~20 s in release"]
+#[ignore = "validation: ~1 min in release"]
+fn identical_tracer_case_i_strongly_inelastic() {
+    identical_tracer("I", 0.6, "");
+}
+
+#[test]
+#[ignore = "validation: ~1 min in release"]
 fn identical_tracer_case_ii() {
-    identical_tracer("II");
+    identical_tracer("II", 0.9, "");
+}
+
+#[test]
+#[ignore = "validation: ~1 min in release"]
+fn identical_tracer_case_ii_strongly_inelastic() {
+    identical_tracer("II", 0.6, "");
+}
+
+#[test]
+#[ignore = "validation: ~1 min in release"]
+fn identical_tracer_walls_only() {
+    identical_tracer("none", 0.9, "");
+}
+
+#[test]
+#[ignore = "validation: ~1 min in release"]
+fn identical_tracer_walls_only_strongly_inelastic() {
+    // With walls only the gas cools far below both walls (T ≈ 0.05 T− in a dense layer near
+    // the cold wall) and the wall bins are rarefied (n ≈ 0.15-0.5 n̄): two local mean free
+    // paths there would leave no bulk, half of one leaves most of the slab.
+    identical_tracer("none", 0.6, "[output]\nbulk_exclusion = 0.5");
 }
 
 #[test]
 #[ignore = "validation: ~20 s in release"]
 fn paper_point_case_i() {
     // α = α0 = 0.9, μ = 2, ω = 1, T+/T− = 5, h = 15 (VGK14 Figs. 1-2). The model allowances on
-    // top of 3σ come from this run with seeds 1-8 (the test uses seed 7; spreads are the
+    // top of 3σ come from this run with seeds 1-16 (the test uses seed 7; spreads are the
     // standard deviation over the seeds):
-    // - χ = 1.1696 (spread 0.0006) against 1.1733 of eq. 3.3 (Maxwellian approximation, and
-    //   the bias of ~130 particles per cell): 0.32% below, allowed as 0.5%.
-    // - Λ = 0.193 (spread 0.0077) against 0.197 (second Sonine): 0.004 below, allowed as 0.01.
-    // - The bulk spreads of q_y (0.0026, spread 0.00045) and P_yy (3.6e-4, spread 0.9e-4) are
-    //   bounded at about their mean plus 5 spreads.
+    // - χ = 1.1695 (spread 0.0005) against 1.1733 of eq. 3.3 (its Maxwellian approximation):
+    //   0.32% below, allowed as 0.5%.
+    // - Λ = 0.1975 (spread 0.0064) against 0.197 (second Sonine): allowed 0.01.
+    // - The bulk spread of q_y is 0.0031 (spread 0.0011, largest 0.0051), bounded at 0.008;
+    //   that of P_yy 3.8e-4 (spread 1.5e-4, largest 7.0e-4), bounded at 0.001.
     let o = run(&params(&input("I", 0.9, 0.9, 2.0, 15.0, 5.0, VALIDATION_RUN, "")));
     let (chi, chi_err, chi_th) = (num(&o, "chi"), num(&o, "chi_err"), theory(&o, "chi"));
     let (lambda, lambda_err, lambda_th) = (num(&o, "lambda"), num(&o, "lambda_err"), theory(&o, "lambda"));
@@ -186,22 +228,22 @@ fn paper_point_case_i() {
         "Λ = {lambda} ± {lambda_err} vs {lambda_th}"
     );
     let (q, pyy) = (num(&o, "heat_flux_spread"), num(&o, "pyy_spread"));
-    assert!(q < 0.005 && pyy < 0.001, "bulk spreads: q_y {q}, P_yy {pyy}");
+    assert!(q < 0.008 && pyy < 0.001, "bulk spreads: q_y {q}, P_yy {pyy}");
 }
 
 #[test]
 #[ignore = "validation: ~30 s in release"]
 fn paper_point_case_ii() {
     // As Case I, with the wall speed found by the energy balance. Measured as in Case I over
-    // seeds 1-8, against linear Grad for uniform shear flow (a*, χ) and the ansatz Λ(Ξ, χ_II),
+    // seeds 1-16, against linear Grad for uniform shear flow (a*, χ) and the ansatz Λ(Ξ, χ_II),
     // which ignores the shear dependence of the diffusion coefficients:
-    // - χ = 1.1014 (spread 0.0008) against 1.1158: 1.3% below, allowed as 2%.
-    // - Λ = 0.259 (spread 0.0058; with one replica, as in `reproduce --quick`, 0.256, spread
-    //   0.013) against 0.215: 0.044 above, allowed as 0.05. The error bars of the runs
-    //   (0.007-0.016) cover the spread over seeds; the offset is the ansatz's.
-    // - a* = 1.485 (spread 0.0056) against 1.4386: 3.2% above, allowed as 4.5%.
-    // - The bulk energy balance is off by 0.005 (spread 0.006, largest 0.011): bounded at 0.02.
-    // - The bulk spread of P_xy is 9.2e-4 (spread 1.9e-4): bounded at 0.002.
+    // - χ = 1.1053 (spread 0.0013) against 1.1158: 0.94% below, allowed as 2%.
+    // - Λ = 0.263 (spread 0.0077) against 0.215: 0.048 above, allowed as 0.05. The error bars
+    //   of the runs (~0.010) cover the spread over seeds; the offset is the ansatz's.
+    // - a* = 1.489 (spread 0.012) against 1.4386: 3.5% above, allowed as 4.5%.
+    // - The bulk energy balance is off by 0.010 (spread 0.012, largest 0.030): bounded at
+    //   0.05, which a calibration that does not work (0.5 off) does not meet.
+    // - The bulk spread of P_xy is 7.3e-4 (spread 3.3e-4, largest 1.4e-3): bounded at 0.002.
     let o = run(&params(&input("II", 0.9, 0.9, 2.0, 15.0, 5.0, VALIDATION_RUN, "")));
     let (chi, chi_err, chi_th) = (num(&o, "chi"), num(&o, "chi_err"), theory(&o, "chi"));
     let (lambda, lambda_err, lambda_th) = (num(&o, "lambda"), num(&o, "lambda_err"), theory(&o, "lambda"));
@@ -214,7 +256,7 @@ fn paper_point_case_ii() {
         "Λ = {lambda} ± {lambda_err} vs {lambda_th}"
     );
     let imbalance = json(&o)["energy_balance"]["relative_imbalance"].as_f64().unwrap();
-    assert!(imbalance.abs() < 0.02, "bulk energy balance off by {imbalance}");
+    assert!(imbalance.abs() < 0.05, "bulk energy balance off by {imbalance}");
     let (a, a_th) = (num(&o, "a_star"), num(&o, "a_star_theory"));
     assert!((a / a_th - 1.0).abs() < 0.045, "a* = {a} vs Grad {a_th}");
     assert!(num(&o, "pxy_spread") < 0.002, "P_xy spread {}", num(&o, "pxy_spread"));
@@ -315,10 +357,10 @@ fn md_agrees_with_dsmc_in_case_ii() {
     //   the MD runs. Bounded at 0.06, which a calibration that does not work (0.5 off,
     //   `unbalanced_case_ii_walls_are_a_warning`) does not meet.
     // - a* follows that imbalance δ (the viscous heating grows as a*², so a*/√(1 + δ) is the
-    //   shear rate at balance). At balance MD's a* is 1.55% above DSMC's (spread 0.34%; MD is
-    //   not at zero density, g(σ) − 1 ≈ 0.018 at φ = 0.0071): bounded at 3%.
-    // - χ: MD − DSMC = +0.001, +0.013, +0.018, +0.004 (combined errors ~0.01): 3 combined
-    //   errors and 1% for the finite density.
+    //   shear rate at balance). At balance MD's a* is 1.6% above DSMC's (1.8%, 1.7%, 1.0%,
+    //   1.7%; MD is not at zero density, g(σ) − 1 ≈ 0.018 at φ = 0.0071): bounded at 3%.
+    // - χ: MD − DSMC = +0.001, +0.003, +0.007, −0.009 (combined errors 0.006-0.008): 3
+    //   combined errors and 1% for the finite density.
     // - Λ: within 3 combined errors (~0.1: 200 impurities), no allowance: both engines solve
     //   the same problem, so the ansatz's offset of paper_point_case_ii is not in it.
     let (md, dsmc) = md_and_dsmc(
@@ -348,9 +390,9 @@ fn md_agrees_with_dsmc_in_case_i() {
     // φ = 0.0071, α = α0 = 0.9, μ = 2: MD (no molecular chaos assumed) against DSMC of the
     // Boltzmann equations; χ and Λ within 3 combined standard errors. The impurities are 2%
     // (200), as in Case II: at 10% they take a fifth of the noise's energy and hand it to the
-    // gas (q_y 8% lower), no longer tracers. With seeds 7, 1, 2, 3 MD − DSMC was −0.0011,
-    // −0.0017, −0.0079, +0.0028 in χ (combined errors 0.006-0.008) and +0.040, −0.012,
-    // +0.038, +0.052 in Λ (combined errors 0.06-0.14).
+    // gas (q_y 8% lower), no longer tracers. With seeds 7, 1, 2, 3 MD − DSMC was −0.0033,
+    // +0.0005, −0.0045, −0.0056 in χ (combined errors 0.005-0.009) and −0.003, +0.210,
+    // +0.073, +0.045 in Λ (combined errors 0.05-0.11).
     let (md, dsmc) = md_and_dsmc(
         "I",
         "particles = 10000\nwarmup = 100\nsample = 400",
@@ -398,5 +440,58 @@ fn a_summary_reads_back_as_written() {
         let o = run(&params(&text));
         let again = granseg_sim::Summary::from_json(&o.summary.to_json()).expect("readable");
         assert_eq!(again, o.summary, "{case} {engine}");
+    }
+}
+
+/// The gas does not feel the impurities (Boltzmann–Lorentz), and DSMC draws the impurities'
+/// random numbers from a stream of their own: runs that differ only in the impurities (their
+/// number, mass and restitution) have the same gas, to the last digit, in Cases I and II
+/// (whose wall-speed calibration watches the gas alone).
+#[test]
+fn the_gas_does_not_feel_the_impurities() {
+    let run_text = "particles = 1000\nwarmup = 4\nsample = 4\nreplicas = 1";
+    for case in ["I", "II"] {
+        let a = run(&params(&input(
+            case,
+            0.9,
+            0.9,
+            2.0,
+            10.0,
+            3.0,
+            run_text,
+            "[dsmc]\nimpurities = 100",
+        )));
+        let b = run(&params(&input(
+            case,
+            0.9,
+            0.6,
+            0.5,
+            10.0,
+            3.0,
+            run_text,
+            "[dsmc]\nimpurities = 900",
+        )));
+        let gas = |o: &Outcome| -> Vec<[f64; 9]> {
+            o.analysis
+                .profiles
+                .iter()
+                .map(|p| {
+                    [
+                        p.n,
+                        p.u_x,
+                        p.temperature,
+                        p.p_yy,
+                        p.p_xy,
+                        p.q_y,
+                        p.p_yy_flux,
+                        p.cooling_rate,
+                        p.forcing_rate,
+                    ]
+                })
+                .collect()
+        };
+        assert_eq!(gas(&a), gas(&b), "case {case}");
+        assert_eq!(a.summary.collisions, b.summary.collisions, "case {case}");
+        assert_ne!(a.summary.chi, b.summary.chi, "case {case}: the impurities differ");
     }
 }
