@@ -18,9 +18,10 @@
 //!    (memory `forcing_memory` steps) of the gas energy lost there per step and of its
 //!    occupation;
 //! 6. sampling at mid-flight positions y + v_yΔt/2 (the velocities of the coming flight);
-//!    in Case I both before and after the kick: between kicks the moments of each species
-//!    fall by its fraction of the step's loss and the kick restores them, and sampled after
-//!    the kicks only, χ would be biased by (μ/χ − 1)ζΔt/2, as in the MD engine.
+//!    in Case I before the kick at every other sampling step and after it at the others:
+//!    between kicks the moments of each species fall by its fraction of the step's loss and
+//!    the kick restores them, and sampled after the kicks only, χ would be biased by
+//!    (μ/χ − 1)ζΔt/2, as in the MD engine.
 //!
 //! Units: λ̄ = 1 (so n̄σ^{d−1} is [`Dim::mean_free_path_factor`]), T− = 1, m = 1; the
 //! candidate rate per pair is k = σ_T n̄ h/(N Δy_c) = cells/(√2 N) for both d = 2 and 3.
@@ -321,18 +322,20 @@ impl Dsmc {
         }
         self.collide(block.as_deref_mut(), weight);
         let sampled = self.steps.is_multiple_of(self.sample_every);
+        // Case I: the moments fall by a fraction ζΔt in the collisions and the kick restores
+        // them. Sampled before the kick at every other sampling step and after it at the
+        // others, they are taken at the middle of that sawtooth on average, its mean over the
+        // step (to second order in ζΔt), at the cost of one sample a sampling step.
+        let before_kick = self.forcing.is_some() && (self.steps / self.sample_every).is_multiple_of(2);
+        if let (true, true, Some(b)) = (sampled, before_kick, block.as_deref_mut()) {
+            self.sample(b);
+        }
         if self.forcing.is_some() {
-            // The moments fall by a fraction ζΔt in the collisions and the kick restores them:
-            // sampled before and after it, they are taken at the middle of that sawtooth, its
-            // mean over the step (to second order in ζΔt).
-            if let (true, Some(b)) = (sampled, block.as_deref_mut()) {
-                self.sample(b);
-            }
             self.force(block.as_deref_mut(), weight);
         }
         if let Some(b) = block {
             b.time += self.dt;
-            if sampled {
+            if sampled && !before_kick {
                 self.sample(b);
             }
         }
