@@ -9,7 +9,9 @@ Reduced units: sigma = m = 1 for the gas; temperatures in units of the gas tempe
 rates in units of nu = n sigma^(d-1) sqrt(2T/m).
 
 A point of a theory array that has no solution (no root of chi's equation, at extreme mu or
-omega) is NaN, and a RuntimeWarning says how many and why; the other points are kept.
+omega) is NaN, and a RuntimeWarning says how many and why; the other points are kept. A
+theory call that runs for more than 2 s logs its progress every 5 s to the "granseg" logger
+at level INFO (`logging.basicConfig(level=logging.INFO)` shows it); Ctrl-C stops it.
 """
 
 from __future__ import annotations

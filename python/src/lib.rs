@@ -12,7 +12,7 @@ use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 /// Large arrays on transparent huge pages (`granseg_core::memory`).
@@ -418,12 +418,43 @@ impl Observer for PyObserver {
     }
 }
 
+/// How far a long call has come: `done` of `total` items. [`watch`] logs it (Python's
+/// `logging`, logger "granseg", level INFO) after 2 s and every 5 s after.
+struct Tally<'a> {
+    done: &'a AtomicUsize,
+    total: usize,
+}
+
+impl Tally<'_> {
+    fn log(&self, py: Python<'_>, seconds: f64) -> PyResult<()> {
+        let done = self.done.load(Ordering::Relaxed);
+        let text = format!(
+            "{done} of {} parts done ({:.0}%) in {seconds:.0} s",
+            self.total,
+            100.0 * done as f64 / self.total.max(1) as f64
+        );
+        py.import("logging")?
+            .call_method1("getLogger", ("granseg",))?
+            .call_method1("info", (text,))?;
+        Ok(())
+    }
+}
+
 /// Run `work` on a thread of its own while this (Python's main) thread watches for Ctrl-C
 /// without the GIL: signals are seen only here, not on the engine's threads. On Ctrl-C,
 /// `cancel` is set (the work stops at its next check) and KeyboardInterrupt is returned once
-/// `work` has ended. The end of `work` is seen at once (a channel, not a polling sleep).
-fn watch<T: Send>(py: Python<'_>, cancel: &AtomicBool, work: impl FnOnce() -> T + Send) -> PyResult<T> {
+/// `work` has ended. The end of `work` is seen at once (a channel, not a polling sleep). With
+/// a `tally`, its progress is logged as the work goes.
+fn watch<T: Send>(
+    py: Python<'_>,
+    cancel: &AtomicBool,
+    tally: Option<Tally>,
+    work: impl FnOnce() -> T + Send,
+) -> PyResult<T> {
     use std::sync::mpsc::{channel, RecvTimeoutError};
+    use std::time::{Duration, Instant};
+    let start = Instant::now();
+    let mut next_log = Duration::from_secs(2);
     std::thread::scope(|scope| {
         let (done, mut finished) = channel();
         scope.spawn(move || {
@@ -447,13 +478,18 @@ fn watch<T: Send>(py: Python<'_>, cancel: &AtomicBool, work: impl FnOnce() -> T 
                 cancel.store(true, Ordering::Relaxed);
                 interrupt.get_or_insert(e);
             }
+            if let Some(tally) = tally.as_ref().filter(|_| start.elapsed() >= next_log) {
+                tally.log(py, start.elapsed().as_secs_f64())?;
+                next_log += Duration::from_secs(5);
+            }
         }
     })
 }
 
 /// Evaluate `f` on every item without the GIL. Many items (a long call) are evaluated on a
 /// thread of their own under [`watch`], so that Ctrl-C stops them at the next item with
-/// KeyboardInterrupt; a few are evaluated at once, without the cost of a thread.
+/// KeyboardInterrupt and their progress is logged (see [`Tally`]); a few are evaluated at
+/// once, without the cost of a thread.
 fn interruptible<M: Sync, T: Send>(
     py: Python<'_>,
     items: &[M],
@@ -462,16 +498,27 @@ fn interruptible<M: Sync, T: Send>(
 ) -> PyResult<Vec<T>> {
     const LONG: usize = 1 << 16;
     let cancel = AtomicBool::new(false);
+    let done = AtomicUsize::new(0);
     let evaluate = || {
         items
             .iter()
-            .map_while(|m| (!cancel.load(Ordering::Relaxed)).then(|| f(m)))
+            .map_while(|m| {
+                (!cancel.load(Ordering::Relaxed)).then(|| {
+                    let value = f(m);
+                    done.fetch_add(1, Ordering::Relaxed);
+                    value
+                })
+            })
             .collect::<Vec<T>>()
     };
     if items.len().saturating_mul(cost) < LONG {
         Ok(py.detach(evaluate))
     } else {
-        watch(py, &cancel, evaluate)
+        let tally = Tally {
+            done: &done,
+            total: items.len(),
+        };
+        watch(py, &cancel, Some(tally), evaluate)
     }
 }
 
@@ -506,7 +553,7 @@ fn run<'py>(
         error: Mutex::new(None),
     };
     let checkpoint = checkpoint.map(Checkpoint::at);
-    let outcome = watch(py, &observer.cancel, || {
+    let outcome = watch(py, &observer.cancel, None, || {
         let run = match &checkpoint {
             Some(c) => Run::with_checkpoint(&params, c.clone()),
             None => Run::new(&params),
@@ -600,7 +647,7 @@ fn sweep<'py>(py: Python<'py>, settings: Vec<String>) -> PyResult<Vec<SweepEntry
         }
     }
     let cancel = AtomicBool::new(false);
-    let outcomes: Vec<Result<granseg_sim::Outcome, RunError>> = watch(py, &cancel, || {
+    let outcomes: Vec<Result<granseg_sim::Outcome, RunError>> = watch(py, &cancel, None, || {
         params
             .par_iter()
             .map(|p| Run::new(p).and_then(|r| r.execute(&Stoppable(&cancel))))

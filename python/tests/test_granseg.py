@@ -355,3 +355,42 @@ def test_a_summary_input_runs_again_and_errors_pickle():
     assert "lambda=undefined" in repr(flat)
     e = pickle.loads(pickle.dumps(granseg.SweepError([first, None], {1: "settings[1]: why"})))
     assert e.errors == {1: "settings[1]: why"} and e.results[0].chi == first.chi and "1 of 2" in str(e)
+
+
+def test_a_target_error_stops_the_run_as_the_cli_does(tmp_path):
+    # A target the run reaches within its cap: it stops at the first block (at least 10) whose
+    # errors meet it, as `granseg run` of the same input does.
+    target = {**TINY, "run": {**TINY["run"], "sample": 200, "block": 5, "target_lambda_err": 0.3}}
+    result = granseg.Simulation(target).run()
+    s = result.summary
+    assert s["target"] == {"lambda_err": 0.3, "chi_err": None, "reached": True}
+    assert 50 <= s["sampled"] < 200 and s["lambda_err"] <= 0.3
+    toml = tmp_path / "in.toml"
+    toml.write_text(
+        'engine = "dsmc"\ncase = "I"\nseed = 5\n[gas]\nalpha = 0.9\n[impurity]\nalpha0 = 0.9\nmu = 2.0\n'
+        "omega = 1.0\n[geometry]\nh = 10.0\nt_ratio = 3.0\n[run]\nparticles = 2000\nwarmup = 5\n"
+        "sample = 200\nreplicas = 2\nblock = 5\ntarget_lambda_err = 0.3\n"
+    )
+    cli("run", str(toml), "--out", str(tmp_path / "out"), "--quiet")
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    for key in ["sampled", "target", "lambda", "lambda_err", "chi", "collisions"]:
+        assert s[key] == summary[key], key
+    with pytest.raises(ValueError, match="run.block = 5 is outside the allowed range"):
+        granseg.Simulation(TINY, **{"run.block": 5})
+
+
+def test_a_long_theory_call_logs_its_progress(caplog):
+    # Case II on 2e6 points runs for ~5 s on the project's machine (chi's Grad equations at
+    # every point, ~2.5 us each): its progress is logged after 2 s, as parts done of all.
+    n = 2_000_000
+    alpha = np.linspace(0.5, 1.0, n)
+    with caplog.at_level("INFO", logger="granseg"):
+        start = time.monotonic()
+        out = granseg.thermal_diffusion_factor(alpha, 0.9, 2.0, 1.0, case="II")
+        seconds = time.monotonic() - start
+    assert out.shape == (n,) and np.isfinite(out).all()
+    if seconds < 2.5:
+        pytest.skip(f"the call took {seconds:.1f} s, too short to log (after 2 s)")
+    lines = [r.getMessage() for r in caplog.records if r.name == "granseg"]
+    assert lines and " parts done (" in lines[0], lines
+    assert all(r.levelname == "INFO" for r in caplog.records if r.name == "granseg")

@@ -237,10 +237,17 @@ fn plot_on<'a, DB: DrawingBackend + 'a, X: Ranged<ValueType = f64> + ValueFormat
                 8,
             )))?;
         }
-        // A triangle for MD, a square for DSMC.
+        // A triangle for MD, a square for DSMC (open for Case I: plotters' own triangle marker
+        // is always filled, so the triangle is a polygon or its outline).
         let (at, style) = ((m.x, m.y), symbol_style(m.filled, m.color));
-        if m.triangle {
-            chart.draw_series(std::iter::once(TriangleMarker::new(at, 7, style)))?;
+        if m.triangle && m.filled {
+            chart.draw_series(std::iter::once(
+                EmptyElement::at(at) + Polygon::new(TRIANGLE.to_vec(), style),
+            ))?;
+        } else if m.triangle {
+            chart.draw_series(std::iter::once(
+                EmptyElement::at(at) + PathElement::new(outline(), style),
+            ))?;
         } else {
             chart.draw_series(std::iter::once(
                 EmptyElement::at(at) + Rectangle::new([(-5, -5), (5, 5)], style),
@@ -257,8 +264,10 @@ fn plot_on<'a, DB: DrawingBackend + 'a, X: Ranged<ValueType = f64> + ValueFormat
         let entry = chart
             .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())?
             .label(label);
-        if triangle {
-            entry.legend(move |(x, y)| TriangleMarker::new((x + 10, y), 7, style));
+        if triangle && filled {
+            entry.legend(move |(x, y)| EmptyElement::at((x + 10, y)) + Polygon::new(TRIANGLE.to_vec(), style));
+        } else if triangle {
+            entry.legend(move |(x, y)| EmptyElement::at((x + 10, y)) + PathElement::new(outline(), style));
         } else {
             entry.legend(move |(x, y)| EmptyElement::at((x + 10, y)) + Rectangle::new([(-5, -5), (5, 5)], style));
         }
@@ -271,6 +280,14 @@ fn plot_on<'a, DB: DrawingBackend + 'a, X: Ranged<ValueType = f64> + ValueFormat
         .label_font(("sans-serif", 13))
         .draw()?;
     Ok(())
+}
+
+/// The MD symbol's corners, in pixels about its point (apex up).
+const TRIANGLE: [(i32, i32); 3] = [(0, -8), (7, 5), (-7, 5)];
+
+/// The open MD symbol: the triangle's outline, closed.
+fn outline() -> Vec<(i32, i32)> {
+    TRIANGLE.iter().chain(&TRIANGLE[..1]).copied().collect()
 }
 
 /// The style of a simulation point's symbol: filled for Case II, open for Case I.

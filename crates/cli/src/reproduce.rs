@@ -49,9 +49,24 @@ struct Plan {
     fig3_mu: Vec<f64>,
     fig3_omega: Vec<f64>,
     fig4_omega: Vec<f64>,
+    /// DSMC's `[base.run]` (and any later tables) of the sweep file.
     base: &'static str,
-    engines: &'static [Engine],
+    /// The points MD runs beside DSMC (which runs every point), in both cases.
+    md: MdPoints,
+    /// MD's `[base.run]` and later tables.
+    md_base: &'static str,
 }
+
+/// Where a level runs MD.
+enum MdPoints {
+    /// At every point of the plan.
+    Everywhere,
+    /// At these points only.
+    At(&'static [Mech]),
+}
+
+/// The paper's point of Figs. 2 and 3 (α = α0 = 0.9, μ = 2, ω = 1), where Quick runs MD.
+const PAPER_POINT: Mech = (0.9, 0.9, 2.0, 1.0);
 
 /// The figures, as the report titles them, and the stem of their files.
 const FIGURES: [(&str, &str); 4] = [
@@ -77,7 +92,9 @@ fn plan(level: Level) -> Plan {
             fig3_omega: vec![2.0],
             fig4_omega: vec![1.0],
             base: "particles = 2000\nwarmup = 3\nsample = 6\nreplicas = 1\n[base.output]\nbins = 20\n",
-            engines: &[Engine::Dsmc],
+            md: MdPoints::At(&[PAPER_POINT]),
+            // Enough impurities that every bin sees one in so short a run.
+            md_base: "particles = 2000\nwarmup = 3\nsample = 6\nreplicas = 1\n[base.output]\nbins = 20\n[base.md]\nimpurities = 400\n",
         },
         Level::Quick => Plan {
             alphas: vec![0.6, 0.75, 0.9],
@@ -85,7 +102,11 @@ fn plan(level: Level) -> Plan {
             fig3_omega: vec![0.5, 2.0],
             fig4_omega: vec![1.0],
             base: "particles = 20000\nwarmup = 600\nsample = 500\nreplicas = 1\n",
-            engines: &[Engine::Dsmc],
+            md: MdPoints::At(&[PAPER_POINT]),
+            // Two replicas: MD's Λ, from 400 impurities, gets the 20 blocks of two replicas for
+            // its error bar, as in the coverage study of docs/VALIDATION.md (10 blocks of one
+            // are too few to estimate a correlated error).
+            md_base: "particles = 20000\nwarmup = 600\nsample = 500\nreplicas = 2\n",
         },
         Level::Full => Plan {
             alphas: vec![0.5, 0.6, 0.7, 0.8, 0.9, 0.95],
@@ -94,7 +115,8 @@ fn plan(level: Level) -> Plan {
             fig4_omega: vec![0.5, 0.75, 1.0, 1.5, 2.0],
             // MD with its default 2% impurities: more would change the gas (see examples/md_case_I.toml).
             base: "particles = 20000\nwarmup = 600\nsample = 1000\nreplicas = 2\n",
-            engines: &[Engine::Dsmc, Engine::Md],
+            md: MdPoints::Everywhere,
+            md_base: "particles = 20000\nwarmup = 600\nsample = 1000\nreplicas = 2\n",
         },
     }
 }
@@ -139,21 +161,30 @@ fn points(p: &Plan) -> Vec<Mech> {
 /// The seed of the reproduction sweep (each point's seed is hashed from it and the point).
 const SWEEP_SEED: u64 = 2014;
 
-fn sweep_text(p: &Plan, points: &[Mech]) -> String {
-    let mut t = format!("[sweep]\nseed = {SWEEP_SEED}\ncases = [\"I\", \"II\"]\nengines = [");
-    t += &p
-        .engines
-        .iter()
-        .map(|e| format!("\"{}\"", e.name()))
-        .collect::<Vec<_>>()
-        .join(", ");
-    t += "]\npoints = [\n";
-    for (a, a0, mu, om) in points {
+/// The points `engine` runs: DSMC every point of the plan, MD those of `Plan::md`.
+fn engine_points(p: &Plan, engine: Engine) -> Vec<Mech> {
+    match (engine, &p.md) {
+        (Engine::Md, MdPoints::At(list)) => list.to_vec(),
+        _ => points(p),
+    }
+}
+
+/// The sweep file of `engine`'s points, and the file reproduce writes it to.
+fn sweep_text(p: &Plan, engine: Engine) -> String {
+    let mut t = format!(
+        "[sweep]\nseed = {SWEEP_SEED}\ncases = [\"I\", \"II\"]\nengines = [\"{}\"]\npoints = [\n",
+        engine.name()
+    );
+    let points = engine_points(p, engine);
+    for (a, a0, mu, om) in &points {
         let _ = writeln!(t, "  {{ \"gas.alpha\" = {a:?}, \"impurity.alpha0\" = {a0:?}, \"impurity.mu\" = {mu:?}, \"impurity.omega\" = {om:?} }},");
     }
     t += "]\n[base]\nengine = \"dsmc\"\ncase = \"I\"\ndim = 3\n[base.gas]\nalpha = 0.9\n[base.impurity]\nalpha0 = 0.9\nmu = 1.0\nomega = 1.0\n";
     t += "[base.geometry]\nh = 15.0\nt_ratio = 5.0\n[base.run]\n";
-    t += p.base;
+    t += match engine {
+        Engine::Dsmc => p.base,
+        Engine::Md => p.md_base,
+    };
     t
 }
 
@@ -164,7 +195,10 @@ struct Sim {
     case: Case,
     engine: Engine,
     chi: (f64, f64),
+    /// Λ with its error bar: the blocking error combined with the paper's |Λ_bulk − Λ_whole|.
     lambda: (f64, f64),
+    /// Λ's blocking (statistical) error alone.
+    lambda_blocking: f64,
     /// Relative spread of q_y over the bulk and the spread its noise alone would give (NaN
     /// for a derived value such as μ_c).
     heat_flux: (f64, f64),
@@ -244,6 +278,44 @@ impl Row {
     fn agrees(&self) -> bool {
         (self.value - self.theory).abs() <= 2.0 * self.err
     }
+
+    /// χ/χ_theory − 1: for χ, whose statistical error is far below the theory's model error,
+    /// the measure of that model error.
+    fn relative(&self) -> Option<f64> {
+        (self.quantity == Quantity::Chi).then(|| self.value / self.theory - 1.0)
+    }
+}
+
+/// How the distinct values compare with the theory, by kind: Λ and μ_c within two error
+/// bars; χ by its relative difference in each case (the theory's approximation).
+fn agreement(values: &[&Row]) -> String {
+    let within = |q: Quantity| {
+        let of: Vec<_> = values.iter().filter(|r| r.quantity == q).collect();
+        (of.iter().filter(|r| r.agrees()).count(), of.len())
+    };
+    let (lambda, lambdas) = within(Quantity::Lambda);
+    let (mu_c, mu_cs) = within(Quantity::MuC);
+    let mut text = format!("Λ within two error bars of the theory: {lambda} of {lambdas}");
+    if mu_cs > 0 {
+        text += &format!("; μ_c: {mu_c} of {mu_cs}");
+    }
+    for case in [Case::I, Case::II] {
+        let worst = values
+            .iter()
+            .filter(|r| r.case == case)
+            .filter_map(|r| r.relative().map(|d| (d, r)))
+            .max_by(|a, b| a.0.abs().total_cmp(&b.0.abs()));
+        if let Some((d, r)) = worst {
+            text += &format!(
+                "; Case {case} χ within {:.1}% of the theory (largest: {} {} {:+.1}%)",
+                100.0 * d.abs(),
+                r.engine.label(),
+                r.what,
+                100.0 * d
+            );
+        }
+    }
+    text
 }
 
 fn marker(s: &Sim, x: f64, y: (f64, f64), color: RGBColor) -> Marker {
@@ -287,23 +359,29 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     crate::sweep_cmd::check_jobs(args.jobs)?;
     let start = std::time::Instant::now();
     let p = plan(level);
-    let mechs = points(&p);
-    let text = sweep_text(&p, &mechs);
-    let file = SweepFile::from_toml(&text).map_err(|e| anyhow::anyhow!("internal sweep: {e}"))?;
-    let sweep_points = file.points().map_err(|e| anyhow::anyhow!("internal sweep: {e}"))?;
+    // One sweep per engine, run as one: MD's points, the longest, first.
+    let files = [(Engine::Md, "sweep_md.toml"), (Engine::Dsmc, "sweep.toml")]
+        .map(|(engine, name)| (name, sweep_text(&p, engine)));
+    let mut sweep_points = Vec::new();
+    for (_, text) in &files {
+        let file = SweepFile::from_toml(text).map_err(|e| anyhow::anyhow!("internal sweep: {e}"))?;
+        sweep_points.extend(file.points().map_err(|e| anyhow::anyhow!("internal sweep: {e}"))?);
+    }
     let out = &args.out;
     sweep::refuse_other_versions(&sweep_points, &out.join("sweep")).map_err(|e| crate::UsageError(e.0))?;
     crate::output::create_out(out)?;
-    let earlier = std::fs::read_to_string(out.join("sweep.toml")).ok();
-    if earlier.is_some_and(|t| t != text) {
-        eprintln!(
-            "warning: {} holds another reproduction (its sweep.toml differs: another level or version); its \
-             finished points stay in {}, and the figures and report are redrawn from this one's points",
-            out.display(),
-            out.join("sweep").join("points").display()
-        );
+    for (name, text) in &files {
+        let earlier = std::fs::read_to_string(out.join(name)).ok();
+        if earlier.is_some_and(|t| t != *text) {
+            eprintln!(
+                "warning: {} holds another reproduction (its {name} differs: another level or version); its \
+                 finished points stay in {}, and the figures and report are redrawn from this one's points",
+                out.display(),
+                out.join("sweep").join("points").display()
+            );
+        }
+        crate::output::write_atomically(&out.join(name), |w| w.write_all(text.as_bytes()))?;
     }
-    crate::output::write_atomically(&out.join("sweep.toml"), |w| w.write_all(text.as_bytes()))?;
     eprintln!(
         "[granseg] reproduce ({level:?}): {} simulation points in {}",
         sweep_points.len(),
@@ -352,6 +430,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
                     let (l, e) = with_error(s.lambda, s.lambda_err);
                     (l, e.hypot(s.lambda_bulk_minus_whole.unwrap_or(0.0)))
                 },
+                lambda_blocking: s.lambda_err.unwrap_or(f64::NAN),
                 heat_flux: with_error(q.spread, q.noise),
                 flat: q.flat,
                 warnings: s.warnings.clone(),
@@ -365,7 +444,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         figure3(&sims, &mut rows),
         figure4(&sims, &p, &mut rows),
     ];
-    let setting = setting(&p, &sweep_points[0].params);
+    let setting = setting(&p, &sweep_points);
     for ((fig, data), (_, stem)) in figures.iter().zip(FIGURES) {
         plot::write(fig, &out.join(stem))?;
         write_figure_csv(&out.join(format!("{stem}.csv")), level, &setting, fig, data)?;
@@ -380,13 +459,11 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         seconds: (compute, seconds),
     };
     write_report(out, level, &input, &rows)?;
-    let values = distinct(&rows);
     println!(
-        "reproduce ({level:?}): {} of {} points, {} of {} values agree with the theory within 2 error bars; {:.0} s; wrote {}/REPORT.md",
+        "reproduce ({level:?}): {} of {} points; {}; {:.0} s; wrote {}/REPORT.md",
         sims.len(),
         sweep_points.len(),
-        values.iter().filter(|r| r.agrees()).count(),
-        values.len(),
+        agreement(&distinct(&rows)),
         seconds,
         out.display()
     );
@@ -395,6 +472,10 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
 
 /// The simulated points of one figure, for its CSV: (series, case, engine, x, y, err, theory).
 type Data = Vec<(String, Case, Engine, f64, f64, f64, f64)>;
+
+/// The Λ axis of Figs. 2 and 3, with the meaning of the sign (VGK14's definition of Λ,
+/// −Λ ∂y ln T = ∂y ln(n0/n): for Λ > 0, n0/n falls where T rises).
+const LAMBDA_AXIS: &str = "Λ   (> 0: impurity to the cold wall; < 0: to the hot wall)";
 
 /// Figs. 1 and 2: one quantity against α = α0 (ω = 1) for several mass ratios.
 struct AlphaFigure {
@@ -505,7 +586,7 @@ fn figure2(sims: &[Sim], rows: &mut Vec<Row>) -> (Figure, Data) {
         &AlphaFigure {
             figure: "Fig. 2",
             title: "Fig. 2: thermal diffusion factor Λ, ω = 1",
-            y_label: "Λ",
+            y_label: LAMBDA_AXIS,
             quantity: Quantity::Lambda,
             mus: &FIG2_MU,
             first_color: 1,
@@ -559,7 +640,7 @@ fn figure3(sims: &[Sim], rows: &mut Vec<Row>) -> (Figure, Data) {
     let fig = Figure {
         title: "Fig. 3: Λ against μ (ω = 1, blue) and ω (μ = 1, red), α = α0 = 0.9".into(),
         x_label: "μ, ω".into(),
-        y_label: "Λ".into(),
+        y_label: LAMBDA_AXIS.into(),
         x_log: true,
         lines,
         markers,
@@ -591,7 +672,7 @@ fn figure4(sims: &[Sim], p: &Plan, rows: &mut Vec<Row>) -> (Figure, Data) {
     let mut data = Data::new();
     for &omega in &p.fig4_omega {
         for case in Case::ALL {
-            for engine in p.engines {
+            for engine in &[Engine::Dsmc, Engine::Md] {
                 let mut pts: Vec<(f64, f64, f64)> = sims
                     .iter()
                     .filter(|s| {
@@ -608,6 +689,7 @@ fn figure4(sims: &[Sim], p: &Plan, rows: &mut Vec<Row>) -> (Figure, Data) {
                     engine: *engine,
                     chi: (f64::NAN, f64::NAN),
                     lambda: (mu_c, err),
+                    lambda_blocking: err,
                     heat_flux: (f64::NAN, f64::NAN),
                     flat: None,
                     warnings: Vec::new(),
@@ -701,15 +783,55 @@ struct Setting {
     runs: String,
     /// The parameters of each figure that were simulated, and what the level leaves out.
     coverage: String,
+    /// MD's packing fraction, impurities and points (empty without MD).
+    md: String,
 }
 
-fn setting(p: &Plan, first: &granseg_core::Parameters) -> Setting {
-    let engines = p.engines.iter().map(|e| e.label()).collect::<Vec<_>>().join(" and ");
+fn setting(p: &Plan, points: &[sweep::Point]) -> Setting {
+    let of = |engine: Engine| {
+        points
+            .iter()
+            .map(|pt| &pt.params)
+            .find(|params| params.engine == engine)
+    };
+    let first = of(Engine::Dsmc).expect("DSMC runs every point");
+    let md_text = of(Engine::Md).map_or(String::new(), |md| {
+        let at = match p.md {
+            MdPoints::Everywhere => "every point".to_string(),
+            MdPoints::At(list) => list
+                .iter()
+                .map(|(a, a0, mu, om)| format!("α = {a}, α0 = {a0}, μ = {mu}, ω = {om}"))
+                .collect::<Vec<_>>()
+                .join("; "),
+        };
+        let impurities = md.engine.impurities(md);
+        format!(
+            "MD (packing fraction φ = {}, {} particles and {impurities} impurities: {:.0}% of the gas, real \
+             particles that collide with it; warmup {} and sampling {}, {} replica(s)) at {at}, both cases",
+            md.md.phi,
+            md.particles,
+            100.0 * impurities as f64 / md.particles as f64,
+            md.warmup,
+            md.sample,
+            md.replicas
+        )
+    });
+    let md = if md_text.is_empty() {
+        String::new()
+    } else {
+        format!("; {md_text}")
+    };
     let runs = format!(
-        "{engines}, d = 3, T+/T- = {}, h = {} mean free paths, {} particles, warmup {} and sampling {} \
-         collisions per particle, {} replica(s) per point; sweep seed {SWEEP_SEED} (each point's seed in \
-         sweep/results.csv)",
-        first.t_ratio, first.h, first.particles, first.warmup, first.sample, first.replicas
+        "{}, d = 3, T+/T- = {}, h = {} mean free paths, {} particles, warmup {} and sampling {} \
+         collisions per particle, {} replica(s) per point, at every point{md}; sweep seed {SWEEP_SEED} (each \
+         point's seed in sweep/results.csv)",
+        first.engine.label(),
+        first.t_ratio,
+        first.h,
+        first.particles,
+        first.warmup,
+        first.sample,
+        first.replicas
     );
     let list = |v: &[f64]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(", ");
     // Fig. 3 shows every simulated α = α0 = 0.9, ω = 1 point, Fig. 1's mass ratios among them.
@@ -728,13 +850,14 @@ fn setting(p: &Plan, first: &granseg_core::Parameters) -> Setting {
         coverage += ". At ω = 1 (the mimicry point) both cases' theories give the same μ_c, so \
                      Fig. 4's one point does not tell them apart";
     }
-    if !p.engines.contains(&Engine::Md) {
-        coverage += "; no MD";
-    }
-    if p.engines.len() == 1 || p.fig4_omega.len() == 1 {
+    if matches!(p.md, MdPoints::At(_)) || p.fig4_omega.len() == 1 {
         coverage += " (reproduce --full simulates more of each figure, with MD)";
     }
-    Setting { runs, coverage }
+    Setting {
+        runs,
+        coverage,
+        md: md_text,
+    }
 }
 
 /// The rows of distinct values: a value shown in two figures (Λ at α = α0 = 0.9, ω = 1 in
@@ -752,7 +875,8 @@ fn distinct(rows: &[Row]) -> Vec<&Row> {
 /// The report's opening paragraphs (the same in REPORT.md and REPORT.html).
 fn report_intro(setting: &Setting, rows: &[Row], sims: &[Sim], seconds: (f64, f64)) -> Vec<String> {
     let unique = distinct(rows);
-    let agree = unique.iter().filter(|r| r.agrees()).count();
+    let chis: Vec<_> = unique.iter().filter(|r| r.quantity == Quantity::Chi).collect();
+    let chi = (chis.iter().filter(|r| r.agrees()).count(), chis.len());
     // Every simulated point, also those behind a derived value (Fig. 4's μ_c).
     let name = |s: &Sim| {
         let (a, a0, mu, omega) = s.mech;
@@ -776,10 +900,16 @@ fn report_intro(setting: &Setting, rows: &[Row], sims: &[Sim], seconds: (f64, f6
          |Λ_bulk − Λ_whole|, for μ_c the larger of the two bracketing Λ errors over the slope of Λ(μ)."
             .to_string(),
         format!(
-            "A value agrees when it lies within two error bars of the theory. The error bars are statistical \
-             only, with no model error: χ, measured to ~0.1%, shows \"no\" wherever the theory's \
-             approximation (the Maxwellian of eq. 3.3 in Case I, linear Grad in Case II) is off by more. {agree} of {} simulated values agree (a value shown in two figures counted once).",
-            unique.len()
+            "{}. Two kinds of difference: Λ and μ_c, measured to a few hundredths, test the theory \
+             within their statistical error bars; χ, measured to ~0.1%, is far finer than the theory's own \
+             approximation (the Maxwellian of eq. 3.3 in Case I, linear Grad in Case II), so its \
+             difference is that model error, given in % (the column \"χ/theory − 1\"); its \"agrees\" (within \
+             two error bars, {} of {} χ values) is \"no\" wherever the model error is larger. A value shown in \
+             two figures is counted once. The sign of Λ: Λ > 0, the impurity gathers at the cold wall; Λ < 0, \
+             at the hot wall.",
+            agreement(&unique),
+            chi.0,
+            chi.1
         ),
     ];
     let mut flux = format!(
@@ -819,8 +949,102 @@ struct ReportInput<'a> {
     seconds: (f64, f64),
 }
 
+/// The columns of the report's MD-against-DSMC table.
+const MD_HEADER: [&str; 8] = [
+    "quantity",
+    "case",
+    "MD",
+    "DSMC",
+    "MD − DSMC",
+    "combined error",
+    "in units of it",
+    "agrees",
+];
+
+/// The report's comparison of MD with DSMC at every point both simulated: a paragraph and
+/// the table's rows (χ and Λ with their blocking errors, combined in quadrature; agreement
+/// within two combined errors). `None` without MD points.
+fn md_against_dsmc(sims: &[Sim], setting: &Setting) -> Option<(String, Vec<[String; 8]>)> {
+    let pairs: Vec<(&Sim, &Sim)> = sims
+        .iter()
+        .filter(|s| s.engine == Engine::Md)
+        .filter_map(|md| {
+            let dsmc = sims
+                .iter()
+                .find(|d| d.engine == Engine::Dsmc && d.mech == md.mech && d.case == md.case)?;
+            Some((md, dsmc))
+        })
+        .collect();
+    if pairs.is_empty() {
+        return None;
+    }
+    let mut rows = Vec::new();
+    let mut departures = Vec::new();
+    for (md, dsmc) in &pairs {
+        let (a, a0, mu, omega) = md.mech;
+        let values = [
+            ("chi", md.chi, dsmc.chi),
+            (
+                "Lambda",
+                (md.lambda.0, md.lambda_blocking),
+                (dsmc.lambda.0, dsmc.lambda_blocking),
+            ),
+        ];
+        for (name, m, d) in values {
+            let what = format!("{name} at alpha = {a}, alpha0 = {a0}, mu = {mu}, omega = {omega}");
+            let difference = m.0 - d.0;
+            let combined = m.1.hypot(d.1);
+            let agrees = difference.abs() <= 2.0 * combined;
+            if !agrees {
+                departures.push(format!(
+                    "{what}, Case {}: {difference:+.4} ({:+.1} combined errors)",
+                    md.case,
+                    difference / combined
+                ));
+            }
+            rows.push([
+                what,
+                md.case.to_string(),
+                format!("{:.4} ± {:.4}", m.0, m.1),
+                format!("{:.4} ± {:.4}", d.0, d.1),
+                format!("{difference:+.4}"),
+                format!("{combined:.4}"),
+                format!("{:+.1}", difference / combined),
+                if agrees { "yes" } else { "no" }.into(),
+            ]);
+        }
+    }
+    let agree = rows.len() - departures.len();
+    // The chance that at least one of the values lies beyond two errors by chance alone.
+    let chance = 1.0 - 0.9545f64.powi(rows.len() as i32);
+    let verdict = if departures.is_empty() {
+        "MD does not depart from DSMC at these points: the Boltzmann description (molecular chaos) holds \
+         there within the errors"
+            .to_string()
+    } else {
+        format!(
+            "Beyond two combined errors: {} (with {} values compared, one or more lie beyond two errors by \
+             chance alone in {:.0}% of reproductions)",
+            departures.join("; "),
+            rows.len(),
+            100.0 * chance
+        )
+    };
+    let paragraph = format!(
+        "MD solves no kinetic equation: it tests the Boltzmann description itself, which DSMC assumes. \
+         {agree} of {} values agree within two combined errors (MD's and DSMC's blocking errors in \
+         quadrature). {verdict}. {}. Those impurities feed back on the gas, as tracers do not: at 10% \
+         impurities of mass 2 they lowered Case I's q_y by 8% (docs/VALIDATION.md); at this fraction the \
+         effect is not measured by this reproduction.",
+        rows.len(),
+        setting.md
+    );
+    Some((paragraph, rows))
+}
+
 fn write_report(out: &Path, level: Level, input: &ReportInput, rows: &[Row]) -> Result<()> {
     let intro = report_intro(input.setting, rows, input.sims, input.seconds);
+    let md_section = md_against_dsmc(input.sims, input.setting);
     let failures = input.failures;
     // Every figure, in order, with its image, even one without simulated values.
     let by_figure: Vec<(&str, &str, Vec<&Row>)> = FIGURES
@@ -841,11 +1065,12 @@ fn write_report(out: &Path, level: Level, input: &ReportInput, rows: &[Row]) -> 
             format!("{:.4}", r.err),
             format!("{:.4}", r.theory),
             format!("{:+.4}", r.value - r.theory),
+            r.relative().map_or("-".into(), |d| format!("{:+.1}%", 100.0 * d)),
             if r.agrees() { "yes" } else { "no" }.to_string(),
             spread,
         ]
     };
-    const HEADER: [&str; 9] = [
+    const HEADER: [&str; 10] = [
         "quantity",
         "case",
         "engine",
@@ -853,6 +1078,7 @@ fn write_report(out: &Path, level: Level, input: &ReportInput, rows: &[Row]) -> 
         "error",
         "theory",
         "difference",
+        "χ/theory − 1",
         "agrees",
         "q_y spread",
     ];
@@ -870,6 +1096,15 @@ fn write_report(out: &Path, level: Level, input: &ReportInput, rows: &[Row]) -> 
         let _ = writeln!(md, "|{}", "---|".repeat(HEADER.len()));
         for r in rs {
             let _ = writeln!(md, "| {} |", cells(r).join(" | "));
+        }
+        let _ = writeln!(md);
+    }
+    if let Some((paragraph, md_rows)) = &md_section {
+        let _ = writeln!(md, "## MD against DSMC\n\n{paragraph}\n");
+        let _ = writeln!(md, "| {} |", MD_HEADER.join(" | "));
+        let _ = writeln!(md, "|{}", "---|".repeat(MD_HEADER.len()));
+        for r in md_rows {
+            let _ = writeln!(md, "| {} |", r.join(" | "));
         }
         let _ = writeln!(md);
     }
@@ -894,6 +1129,15 @@ fn write_report(out: &Path, level: Level, input: &ReportInput, rows: &[Row]) -> 
         let _ = writeln!(html, "<table><tr><th>{}</th></tr>", HEADER.join("</th><th>"));
         for r in rs {
             let row: Vec<String> = cells(r).iter().map(|c| escape(c)).collect();
+            let _ = writeln!(html, "<tr><td>{}</td></tr>", row.join("</td><td>"));
+        }
+        html.push_str("</table>\n");
+    }
+    if let Some((paragraph, md_rows)) = &md_section {
+        let _ = writeln!(html, "<h2>MD against DSMC</h2><p>{}</p>", escape(paragraph));
+        let _ = writeln!(html, "<table><tr><th>{}</th></tr>", MD_HEADER.join("</th><th>"));
+        for r in md_rows {
+            let row: Vec<String> = r.iter().map(|c| escape(c)).collect();
             let _ = writeln!(html, "<tr><td>{}</td></tr>", row.join("</td><td>"));
         }
         html.push_str("</table>\n");

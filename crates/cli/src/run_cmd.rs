@@ -38,6 +38,11 @@ ranges (a value outside is an error naming the key, the value and the range):
               sample       required: collisions per gas particle while sampling, (0, 1e7]
               replicas     independent replicas run in parallel and merged, [1, 1024];
                            default 2
+              target_lambda_err, target_chi_err   sample until the blocking error of
+                           Lambda (chi) is at most this, (0, 10]; run.sample is then the
+                           cap, output.blocks (at least 10) the fewest blocks
+              block        with a target: collisions per gas particle in each sampling
+                           block; default sample/100, at most sample/blocks
 
 Optional tables (defaults in brackets, then the allowed range):
   [dsmc]    impurities [particles/2] [1, 1e8]  cells [10 per mean free path] [1, particles/2]
@@ -57,7 +62,8 @@ Optional tables (defaults in brackets, then the allowed range):
   [output]  bins [4 per mean free path, at least 8] [8, 1e5]
             bulk_exclusion [2 local mean free paths at each wall] [0, 1e3], leaving at least
             4 bins of bulk
-            blocks [10: sampling blocks per replica, for the error bars] [2, 1e4]
+            blocks [10: sampling blocks per replica, for the error bars; with a target,
+            the fewest] [2, 1e4] ([10, 1e4] with a target)
             sample_every [4: DSMC time steps between samples of the moments] [1, 1e6]
             snapshots [false; MD only: DIR/snapshots.xyz, extended XYZ for OVITO, a frame
             of replica 0 at the start of sampling and after each block]
@@ -243,14 +249,16 @@ pub fn run(args: &RunArgs) -> Result<()> {
         // that saw no particle) follow from the input, as bad input; the run's profiles are
         // kept all the same.
         Err(granseg_sim::RunError::Analysis { error, profiles }) => {
-            let path = args.out.join("profiles.csv");
-            output::write_unanalysed_profiles(&path, &params, &profiles, &error.to_string())?;
+            let path = args.out.join(output::PROFILES);
+            // A set of one: what an earlier run left beside it would not belong to these
+            // profiles.
+            let mut set = output::OutputSet::begin(&args.out, &output::FileSystem)?;
+            set.file(output::PROFILES, |w| {
+                output::unanalysed_profiles(w, &params, &profiles, &error.to_string())
+            })?;
+            set.commit(&output::RUN_FILES)?;
             // The run is complete: resuming it would end the same way.
             checkpoint.remove()?;
-            // What an earlier run left beside it would not belong to these profiles.
-            for stale in ["summary.json", "snapshots.xyz"] {
-                let _ = std::fs::remove_file(args.out.join(stale));
-            }
             return Err(UsageError(format!(
                 "{}: {error} (the unanalysed profiles are in {})",
                 args.input.display(),
@@ -283,7 +291,17 @@ pub fn run(args: &RunArgs) -> Result<()> {
             return Err(other.into());
         }
     };
-    outcome.write(&args.out, &params)?;
+    if let Err(e) = outcome.write(&args.out, &params) {
+        let path = checkpoint.path().display();
+        let then = match (outcome.kept, checkpoint.path().exists()) {
+            (true, _) => format!("{path} holds the finished run: make room and run the same command to write them"),
+            (false, true) => format!(
+                "{path} holds an earlier stage (the last save failed too): make room and the same command goes on from it"
+            ),
+            (false, false) => "no checkpoint could be kept either: the run must be done again".into(),
+        };
+        return Err(anyhow::anyhow!("{e}; none of the outputs was written, and {then}"));
+    }
     checkpoint.remove()?;
     print_summary(&outcome.summary, &args.out);
     Ok(())
@@ -403,6 +421,19 @@ fn print_summary(s: &Summary, out: &Path) {
         num(u.pyy.noise)
     );
     println!("walls   U+ = {:.5}  U- = {:.5}", s.u_plus, s.u_minus);
+    if let Some(t) = &s.target {
+        let asked = |name: &str, target: Option<f64>| target.map(|t| format!("{name} <= {t}"));
+        let targets: Vec<String> = [asked("Lambda err", t.lambda_err), asked("chi err", t.chi_err)]
+            .into_iter()
+            .flatten()
+            .collect();
+        println!(
+            "target  {}: {} after {} collisions per particle",
+            targets.join(", "),
+            if t.reached { "reached" } else { "not reached" },
+            s.sampled
+        );
+    }
     let (rate, unit) = s.work.rate();
     println!(
         "loop    {:.2} s, {:.3e} {unit}, {:.3e} collisions/s",

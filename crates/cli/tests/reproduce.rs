@@ -37,13 +37,16 @@ fn smoke_reproduction_writes_every_file() {
     // A theory line and the simulated points of its series share the series' name.
     let fig2 = std::fs::read_to_string(dir.join("fig2_lambda_alpha.csv")).unwrap();
     assert!(fig2.contains("\ntheory,μ = 2,II,") && fig2.contains("\nsimulation,μ = 2,II,dsmc,"));
+    // Fig. 2 has MD's point at μ = 2 in both cases.
+    assert!(fig2.contains("\nsimulation,μ = 2,I,md,") && fig2.contains("\nsimulation,μ = 2,II,md,"));
     let report = std::fs::read_to_string(dir.join("REPORT.md")).unwrap();
     for fig in ["## Fig. 1", "## Fig. 2", "## Fig. 3"] {
         assert!(report.contains(fig), "{fig} missing from the report");
     }
     assert!(report.contains("| agrees | q_y spread |"));
     // Each simulated row's q_y spread with its noise in brackets, and the intro says so.
-    let spread_cells = report
+    let (figures, md_table) = report.split_once("## MD against DSMC").expect("an MD section");
+    let spread_cells = figures
         .lines()
         .filter(|l| l.starts_with("| chi at") || l.starts_with("| Lambda at"))
         .map(|l| l.trim_end_matches(" |").rsplit("| ").next().unwrap().to_string())
@@ -58,13 +61,34 @@ fn smoke_reproduction_writes_every_file() {
         );
     }
     assert!(report.contains("in brackets the spread its noise alone would give"));
-    // Figs. 2 and 3 both show Λ at α = α0 = 0.9, ω = 1 and μ = 0.5 and 2, in both cases:
-    // four values, each counted once.
-    let rows = report.matches("\n| ").count() - report.matches("\n| quantity |").count();
+    // Figs. 2 and 3 both show Λ at α = α0 = 0.9, ω = 1 and μ = 0.5 and 2, in both cases, by
+    // DSMC, and at μ = 2 by MD: six values, each counted once. The MD table's rows name
+    // their values the same way and come after the figures' ("## MD against DSMC").
+    let rows = |quantity: &str| figures.matches(&format!("\n| {quantity} at ")).count();
+    let (lambdas, chis) = (rows("Lambda") - 6, rows("chi"));
+    // MD at the paper's point in both cases: χ and Λ of each against DSMC.
+    assert_eq!(md_table.matches("\n| ").count() - 1, 4, "{md_table}");
     assert!(
-        report.contains(&format!("of {} simulated values agree", rows - 4)),
-        "{rows} rows: {report}"
+        md_table.contains(" of 4 values agree within two combined errors"),
+        "{md_table}"
     );
+    let of = |n: usize| format!(" of {n}");
+    let lambda_line = report
+        .split("Λ within two error bars of the theory: ")
+        .nth(1)
+        .unwrap_or("");
+    assert!(
+        lambda_line.split(';').next().unwrap().ends_with(&of(lambdas)),
+        "{lambdas} Λ values: {report}"
+    );
+    assert!(
+        report.contains(&format!("{} χ values", of(chis))),
+        "{chis} χ values: {report}"
+    );
+    for case in ["I", "II"] {
+        assert!(report.contains(&format!("Case {case} χ within ")), "{report}");
+    }
+    assert!(report.contains("Λ > 0, the impurity gathers at the cold wall"));
     for part in ["squares DSMC", "open Case I, filled Case II", "Run time: "] {
         assert!(report.contains(part), "the report lacks {part:?}");
     }

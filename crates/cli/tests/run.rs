@@ -264,7 +264,7 @@ fn documented(table: &[(Vec<String>, Vec<String>)]) -> std::collections::BTreeSe
 /// docs/OUTPUTS.md documents summary.json, profiles.csv and results.csv both ways: every key
 /// and column the program writes is in its table (a nested key in its parent's row), and
 /// every key and column of the tables is written (summary keys by DSMC Case I and II, at
-/// T+ = T− too, and MD runs).
+/// T+ = T− too, with a target error, and MD runs).
 #[test]
 fn outputs_md_documents_every_key_and_column() {
     let doc = std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../docs/OUTPUTS.md")).unwrap();
@@ -276,6 +276,10 @@ fn outputs_md_documents_every_key_and_column() {
         ("dsmc", TINY.to_string()),
         ("dsmc-ii", TINY.replace("case = \"I\"", "case = \"II\"")),
         ("dsmc-isothermal", TINY.replace("t_ratio = 3.0", "t_ratio = 1.0")),
+        (
+            "dsmc-target",
+            TINY.replace("sample = 10", "sample = 100\nblock = 5\ntarget_lambda_err = 0.5"),
+        ),
         ("md", tiny_md() + "[md]\nimpurities = 250\n"),
     ];
     let mut written = std::collections::BTreeSet::new();

@@ -99,6 +99,38 @@ fn parallel_serial_and_resumed_sweeps_agree() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// A sweep takes a run's target-error keys in its base: each point samples to its target,
+/// and results.csv says how far it sampled and whether it reached it (as its summary.json).
+#[test]
+fn a_sweep_samples_each_point_to_its_target_error() {
+    let dir = scratch("target");
+    let input = dir.join("sweep.toml");
+    let text = SWEEP.replace("sample = 6", "sample = 60\nblock = 3\ntarget_lambda_err = 0.3");
+    std::fs::write(&input, text).unwrap();
+    let out = dir.join("out");
+    sweep(&input, &out, &[]);
+    let rows = results(&out);
+    let header: Vec<&str> = rows[0].split(',').collect();
+    let column = |name: &str| header.iter().position(|c| *c == name).unwrap();
+    for row in &rows[1..] {
+        let cells: Vec<&str> = row.split(',').collect();
+        let summary = out.join("points").join(cells[column("id")]).join("summary.json");
+        let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(summary).unwrap()).unwrap();
+        assert_eq!(summary["target"]["lambda_err"], 0.3);
+        assert_eq!(
+            cells[column("target_reached")],
+            summary["target"]["reached"].to_string()
+        );
+        let sampled: f64 = cells[column("sampled")].parse().unwrap();
+        assert_eq!(sampled, summary["sampled"].as_f64().unwrap());
+        assert!(
+            (30.0..=60.0).contains(&sampled),
+            "at least 10 blocks of 3, at most 60: {sampled}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn a_folder_with_another_versions_points_is_refused() {
     let dir = scratch("version");

@@ -332,7 +332,6 @@ struct BlockingErrors {
 /// too small. For the flatness of the fluxes that of the largest batches (see
 /// `BlockingErrors::flat`).
 fn blocking_errors(replicas: &[Vec<Block>], bulk: &Bulk, ctx: &Context) -> BlockingErrors {
-    let per_replica = replicas.iter().map(Vec::len).min().unwrap_or(0);
     let mut errors = BlockingErrors {
         chi: f64::NAN,
         lambda: f64::NAN,
@@ -341,40 +340,101 @@ fn blocking_errors(replicas: &[Vec<Block>], bulk: &Bulk, ctx: &Context) -> Block
     };
     // The bulk bins of every batch at the largest level so far.
     let mut largest = Vec::new();
-    for size in 1..=per_replica {
-        let batches = per_replica / size * replicas.len();
-        if batches < 4 {
-            break;
-        }
-        let mut chis = Vec::new();
-        let mut lambdas = Vec::new();
-        let mut bins = Vec::new();
-        for blocks in replicas {
-            for chunk in blocks.chunks_exact(size) {
-                let batch = merge(chunk);
-                let p = profiles(&batch, ctx);
-                let inner = &p[bulk.first..=bulk.last];
-                if let Ok(l) = lambda_over(inner) {
-                    chis.push(chi_over(inner));
-                    lambdas.push(l);
-                    bins.push(inner.to_vec());
-                }
-            }
-        }
-        if chis.len() < 4 {
+    for size in batch_sizes(replicas) {
+        let level = Level::of(replicas, size, bulk, ctx);
+        if level.chis.len() < 4 {
             break;
         }
         if size == 1 {
-            errors.blocks = chis.len();
+            errors.blocks = level.chis.len();
         }
-        errors.chi = max_or(errors.chi, mean_and_error(&chis).1);
-        errors.lambda = max_or(errors.lambda, mean_and_error(&lambdas).1);
-        largest = bins;
+        errors.chi = max_or(errors.chi, mean_and_error(&level.chis).1);
+        errors.lambda = max_or(errors.lambda, mean_and_error(&level.lambdas).1);
+        largest = level.bins;
     }
     if !largest.is_empty() {
         errors.flat = rms_errors(&largest);
     }
     errors
+}
+
+/// The batch sizes of the blocking levels, 1, 2, 3, ... while at least 4 batches remain.
+fn batch_sizes(replicas: &[Vec<Block>]) -> std::ops::RangeInclusive<usize> {
+    let per_replica = replicas.iter().map(Vec::len).min().unwrap_or(0);
+    let largest = (1..=per_replica)
+        .take_while(|size| per_replica / size * replicas.len() >= 4)
+        .last()
+        .unwrap_or(0);
+    1..=largest
+}
+
+/// One blocking level: χ, Λ and the bulk bins of each batch of `size` consecutive blocks (a
+/// batch whose Λ cannot be fitted is left out).
+struct Level {
+    chis: Vec<f64>,
+    lambdas: Vec<f64>,
+    bins: Vec<Vec<BinProfile>>,
+}
+
+impl Level {
+    fn of(replicas: &[Vec<Block>], size: usize, bulk: &Bulk, ctx: &Context) -> Level {
+        let mut level = Level {
+            chis: Vec::new(),
+            lambdas: Vec::new(),
+            bins: Vec::new(),
+        };
+        for blocks in replicas {
+            for chunk in blocks.chunks_exact(size) {
+                let p = profiles(&merge(chunk), ctx);
+                let inner = &p[bulk.first..=bulk.last];
+                if let Ok(l) = lambda_over(inner) {
+                    level.chis.push(chi_over(inner));
+                    level.lambdas.push(l);
+                    level.bins.push(inner.to_vec());
+                }
+            }
+        }
+        level
+    }
+
+    /// Whether every batch of the level entered it.
+    fn whole(&self, replicas: &[Vec<Block>], size: usize) -> bool {
+        let per_replica = replicas.iter().map(Vec::len).min().unwrap_or(0);
+        self.chis.len() == per_replica / size * replicas.len()
+    }
+}
+
+/// Whether the blocking errors of χ and Λ that [`analyse`] gives are at most `chi_max` and
+/// `lambda_max` (a NaN error meets no bound): the same decision at a fraction of the cost.
+/// If every single block can be fitted, so can every batch (a sum of blocks has no empty bin
+/// where one of them has none), every level enters `analyse`'s errors, and the levels are
+/// taken from the largest batches (the fewest, with the largest errors as a rule) down: the
+/// first above a bound ends the check. Otherwise, and once every level is within the bounds,
+/// `analyse` decides.
+pub fn errors_within(merged: &Block, replicas: &[Vec<Block>], ctx: &Context, chi_max: f64, lambda_max: f64) -> bool {
+    let decided = || analyse(merged, replicas, ctx).is_ok_and(|a| a.chi_err <= chi_max && a.lambda_err <= lambda_max);
+    let Ok(bulk) = bulk(&profiles(merged, ctx), merged.geometry.h, ctx.bulk_exclusion) else {
+        return false;
+    };
+    let single = Level::of(replicas, 1, &bulk, ctx);
+    if !single.whole(replicas, 1) {
+        return decided();
+    }
+    let above = |values: &[f64], max: f64| {
+        let err = mean_and_error(values).1;
+        err.is_nan() || err > max
+    };
+    let mut single = Some(single);
+    for size in batch_sizes(replicas).rev() {
+        let level = match size {
+            1 => single.take().expect("level 1 comes last"),
+            _ => Level::of(replicas, size, &bulk, ctx),
+        };
+        if above(&level.chis, chi_max) || above(&level.lambdas, lambda_max) {
+            return false;
+        }
+    }
+    decided()
 }
 
 fn max_or(a: f64, b: f64) -> f64 {
@@ -591,6 +651,56 @@ mod tests {
         assert!((a.lambda - 0.2).abs() < 1e-12, "{}", a.lambda);
         assert!((a.chi - 1.3).abs() < 1e-12, "{}", a.chi);
         assert_eq!(a.chi_err, 0.0);
+    }
+
+    /// `errors_within` decides as `analyse`'s errors do, for bounds just below, at and above
+    /// them, whatever the number of blocks, with and without a block that has an empty bin.
+    #[test]
+    fn errors_within_decides_as_the_analysis_does() {
+        let ctx = Context {
+            dim: Dim::Three,
+            mu: 2.0,
+            bulk_exclusion: 0.0,
+        };
+        // Blocks whose Λ and χ wander (a slow drift and a fast wobble), so that the levels'
+        // errors differ.
+        let block = |r: usize, k: usize| {
+            let x = (r * 37 + k) as f64;
+            synthetic(
+                0.2 + 0.05 * (0.3 * x).sin() + 0.02 * (2.1 * x).cos(),
+                1.3 + 0.01 * (0.7 * x).sin(),
+            )
+        };
+        let mut empty = block(0, 3);
+        empty.impurity[10] = [0.0; crate::sampler::IMPURITY_MOMENTS];
+        for per_replica in 2..=24 {
+            for with_empty in [false, true] {
+                let mut replicas: Vec<Vec<Block>> = (0..2)
+                    .map(|r| (0..per_replica).map(|k| block(r, k)).collect())
+                    .collect();
+                if with_empty {
+                    replicas[0][per_replica / 2] = empty.clone();
+                }
+                let merged = merge(&replicas.concat());
+                let Ok(a) = analyse(&merged, &replicas, &ctx) else {
+                    continue;
+                };
+                for f in [0.5, 0.999, 1.0, 1.001, 2.0] {
+                    for (chi_max, lambda_max) in [
+                        (f * a.chi_err, f64::INFINITY),
+                        (f64::INFINITY, f * a.lambda_err),
+                        (f * a.chi_err, f * a.lambda_err),
+                    ] {
+                        let expected = a.chi_err <= chi_max && a.lambda_err <= lambda_max;
+                        assert_eq!(
+                            errors_within(&merged, &replicas, &ctx, chi_max, lambda_max),
+                            expected,
+                            "{per_replica} blocks per replica, empty bin {with_empty}, bounds {chi_max} {lambda_max}"
+                        );
+                    }
+                }
+            }
+        }
     }
 
     #[test]

@@ -87,6 +87,16 @@ pub struct RunConfig {
     /// merged; default 2.
     #[serde(default, deserialize_with = "whole::optional")]
     pub replicas: Option<u32>,
+    /// Sample until the blocking error of Λ is at most this (`run.sample` is then the cap).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target_lambda_err: Option<f64>,
+    /// Sample until the blocking error of χ is at most this (`run.sample` is then the cap).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target_chi_err: Option<f64>,
+    /// With a target: collisions per gas particle in each sampling block; default
+    /// run.sample/100.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub block: Option<f64>,
 }
 
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]

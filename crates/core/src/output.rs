@@ -1,36 +1,146 @@
 //! Output files: `profiles.csv` (one row per bin, `#` header lines with every input
 //! parameter, the seed, the version and the units), `summary.json` and, for MD runs that ask,
-//! `snapshots.xyz` (extended XYZ). All are written atomically: a temporary file in the same
-//! folder, renamed over the target.
+//! `snapshots.xyz` (extended XYZ). A run's files are written as one [`OutputSet`]: all of them
+//! or, if one cannot be written, none (the folder keeps what it had). Single files are written
+//! atomically ([`write_atomically`]). Every write goes through a [`Disk`], the file system
+//! itself unless a test puts a failing layer in between.
 
 use crate::analysis::{Analysis, BinProfile};
 use crate::params::Parameters;
 use crate::replica::Snapshot;
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+/// `profiles.csv`: the run's profiles, one row per bin.
+pub const PROFILES: &str = "profiles.csv";
+/// `summary.json`: the run's summary.
+pub const SUMMARY: &str = "summary.json";
+/// `snapshots.xyz`: MD snapshot frames, when asked for.
+pub const SNAPSHOTS: &str = "snapshots.xyz";
+/// The files of a run's output set, in the order they are moved into place.
+pub const RUN_FILES: [&str; 3] = [PROFILES, SNAPSHOTS, SUMMARY];
+
+/// What output files are written through: the bytes a writer gives pass through
+/// [`Disk::layer`] on their way to the file. [`FileSystem`] passes them on unchanged; a
+/// test's layer can fail as a full device does.
+pub trait Disk: Sync {
+    /// The writer `fill` writes `path`'s bytes into; `file` is the file's own.
+    fn layer<'a>(&self, path: &Path, file: &'a mut dyn Write) -> Box<dyn Write + 'a>;
+}
+
+/// The file system, with nothing in between.
+pub struct FileSystem;
+
+impl Disk for FileSystem {
+    fn layer<'a>(&self, _: &Path, file: &'a mut dyn Write) -> Box<dyn Write + 'a> {
+        Box::new(file)
+    }
+}
+
+/// `error` with the file it happened to: "writing DIR/summary.json: No space left on device".
+fn named(path: &Path) -> impl Fn(io::Error) -> io::Error + '_ {
+    move |e| io::Error::new(e.kind(), format!("writing {}: {e}", path.display()))
+}
+
+/// Create `path` and write it through `fill`, flushed to the device (`fsync`) before it
+/// returns; on failure the partial file is removed.
+fn write_file(disk: &dyn Disk, path: &Path, fill: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> io::Result<()> {
+    let result = (|| {
+        let mut file = BufWriter::new(File::create(path)?);
+        {
+            let mut w = disk.layer(path, &mut file);
+            fill(&mut *w)?;
+            w.flush()?;
+        }
+        file.into_inner().map_err(|e| e.into_error())?.sync_all()
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(path);
+    }
+    result
+}
 
 /// Write `path` through `fill`, atomically (temporary file + rename). An error names the
-/// file and keys the OS error's kind; nothing is left behind but what was there before.
+/// file and keeps the OS error's kind; nothing is left behind but what was there before.
 pub fn write_atomically(path: &Path, fill: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> io::Result<()> {
-    let named = |e: io::Error| io::Error::new(e.kind(), format!("writing {}: {e}", path.display()));
     let name = path
         .file_name()
         .ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "output path has no file name"))
-        .map_err(named)?
+        .map_err(named(path))?
         .to_string_lossy()
         .into_owned();
     let tmp = path.with_file_name(format!(".{name}.tmp"));
-    let result = (|| {
-        let mut w = BufWriter::new(File::create(&tmp)?);
-        fill(&mut w)?;
-        w.into_inner().map_err(|e| e.into_error())?.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    result.map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        named(e)
-    })
+    write_file(&FileSystem, &tmp, fill)
+        .and_then(|()| std::fs::rename(&tmp, path))
+        .map_err(|e| {
+            let _ = std::fs::remove_file(&tmp);
+            named(path)(e)
+        })
+}
+
+/// Files written together into a folder: each into a staging folder beside them
+/// (`DIR/.staging`), and only once every one is written are they moved into `DIR`, with the
+/// files of an earlier set that this one lacks removed. A failure while writing (a full disk)
+/// leaves `DIR` as it was; the moves are renames within one folder's file system, which take
+/// no space. An error names the file in `DIR` and keeps the OS error.
+pub struct OutputSet<'a> {
+    dir: &'a Path,
+    staging: PathBuf,
+    disk: &'a dyn Disk,
+    written: Vec<&'static str>,
+}
+
+impl<'a> OutputSet<'a> {
+    /// A set for `dir`, written through `disk` (a staging folder left by a failed set is
+    /// removed first).
+    pub fn begin(dir: &'a Path, disk: &'a dyn Disk) -> io::Result<Self> {
+        let staging = dir.join(".staging");
+        match std::fs::remove_dir_all(&staging) {
+            Err(e) if e.kind() != io::ErrorKind::NotFound => return Err(named(&staging)(e)),
+            _ => {}
+        }
+        std::fs::create_dir(&staging).map_err(named(&staging))?;
+        Ok(OutputSet {
+            dir,
+            staging,
+            disk,
+            written: Vec::new(),
+        })
+    }
+
+    /// Write the set's file `name` (one of `known` at [`OutputSet::commit`]).
+    pub fn file(&mut self, name: &'static str, fill: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> io::Result<()> {
+        let path = self.staging.join(name);
+        write_file(self.disk, &path, fill).map_err(named(&self.dir.join(name)))?;
+        self.written.push(name);
+        Ok(())
+    }
+
+    /// Move the written files into the folder, in the order of `known`, and remove those of
+    /// `known` the set did not write (an earlier run's).
+    pub fn commit(self, known: &[&str]) -> io::Result<()> {
+        for name in known {
+            let target = self.dir.join(name);
+            let result = if self.written.contains(name) {
+                std::fs::rename(self.staging.join(name), &target)
+            } else {
+                match std::fs::remove_file(&target) {
+                    Err(e) if e.kind() != io::ErrorKind::NotFound => Err(e),
+                    _ => Ok(()),
+                }
+            };
+            result.map_err(named(&target))?;
+        }
+        Ok(())
+    }
+}
+
+impl Drop for OutputSet<'_> {
+    /// The staging folder goes, whether the set was moved into place or not.
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.staging);
+    }
 }
 
 /// A column of `profiles.csv` (and of Python's `Result.profiles`): its name and its value
@@ -66,92 +176,86 @@ pub const IN_BULK: &str = "in_bulk";
 
 /// `profiles.csv`: `#` lines (title, version, seed, units, the input TOML as given and
 /// resolved), then one row per bin.
-pub fn write_profiles(path: &Path, params: &Parameters, analysis: &Analysis) -> io::Result<()> {
+pub fn profiles(w: &mut dyn Write, params: &Parameters, analysis: &Analysis) -> io::Result<()> {
     let bulk = analysis.bulk.first..=analysis.bulk.last;
-    write_profile_rows(path, params, &analysis.profiles, Some(&bulk), None)
+    profile_rows(w, params, &analysis.profiles, Some(&bulk), None)
 }
 
 /// `profiles.csv` of a run whose samples could not be analysed (`why`, in a header line): the
 /// same columns, no bin marked as bulk (a bin no impurity visited has n0 = 0, and T0 and chi
 /// are then 0 too: read them with n0).
-pub fn write_unanalysed_profiles(
-    path: &Path,
+pub fn unanalysed_profiles(
+    w: &mut dyn Write,
     params: &Parameters,
     profiles: &[BinProfile],
     why: &str,
 ) -> io::Result<()> {
-    write_profile_rows(path, params, profiles, None, Some(why))
+    profile_rows(w, params, profiles, None, Some(why))
 }
 
-fn write_profile_rows(
-    path: &Path,
+fn profile_rows(
+    w: &mut dyn Write,
     params: &Parameters,
     profiles: &[BinProfile],
     bulk: Option<&std::ops::RangeInclusive<usize>>,
     why: Option<&str>,
 ) -> io::Result<()> {
-    write_atomically(path, |w| {
-        writeln!(
-            w,
-            "# granseg {} profiles, engine {}, case {}",
-            env!("CARGO_PKG_VERSION"),
-            params.engine.name(),
-            params.case.name()
-        )?;
-        if let Some(why) = why {
-            writeln!(w, "# not analysed: {why}")?;
-        }
-        writeln!(w, "# seed = {}", params.seed)?;
-        writeln!(w, "# {}", crate::UNITS)?;
-        writeln!(
-            w,
-            "# q_y, P_yy_flux, P_xy_flux: exact fluxes through the bin boundaries; q_y_sampled: from mid-flight moments; \
-             cooling_rate, forcing_rate: per unit (d/2) n T; zeta_star = cooling_rate/nu, nu = n sigma^(d-1) sqrt(2T/m)"
-        )?;
-        writeln!(w, "# input:")?;
-        for line in params.config.to_toml().lines() {
-            writeln!(w, "#   {line}")?;
-        }
-        writeln!(
-            w,
-            "# resolved input (every default filled in; without the leading \"#   \" a valid input that runs the same simulation):"
-        )?;
-        for line in params.resolved().to_toml().lines() {
-            writeln!(w, "#   {line}")?;
-        }
-        let mut csv = csv::Writer::from_writer(w);
-        let names = PROFILE_COLUMNS.iter().map(|&(name, _)| name);
-        csv.write_record(names.chain([IN_BULK]))?;
-        for (i, b) in profiles.iter().enumerate() {
-            let in_bulk = bulk.is_some_and(|bulk| bulk.contains(&i));
-            let values = PROFILE_COLUMNS
-                .iter()
-                .map(|(_, value)| granseg_theory::number_text(value(b)));
-            csv.write_record(values.chain([u8::from(in_bulk).to_string()]))?;
-        }
-        csv.flush()
-    })
+    writeln!(
+        w,
+        "# granseg {} profiles, engine {}, case {}",
+        env!("CARGO_PKG_VERSION"),
+        params.engine.name(),
+        params.case.name()
+    )?;
+    if let Some(why) = why {
+        writeln!(w, "# not analysed: {why}")?;
+    }
+    writeln!(w, "# seed = {}", params.seed)?;
+    writeln!(w, "# {}", crate::UNITS)?;
+    writeln!(
+        w,
+        "# q_y, P_yy_flux, P_xy_flux: exact fluxes through the bin boundaries; q_y_sampled: from mid-flight moments; \
+         cooling_rate, forcing_rate: per unit (d/2) n T; zeta_star = cooling_rate/nu, nu = n sigma^(d-1) sqrt(2T/m)"
+    )?;
+    writeln!(w, "# input:")?;
+    for line in params.config.to_toml().lines() {
+        writeln!(w, "#   {line}")?;
+    }
+    writeln!(
+        w,
+        "# resolved input (every default filled in; without the leading \"#   \" a valid input that runs the same simulation):"
+    )?;
+    for line in params.resolved().to_toml().lines() {
+        writeln!(w, "#   {line}")?;
+    }
+    let mut csv = csv::Writer::from_writer(w);
+    let names = PROFILE_COLUMNS.iter().map(|&(name, _)| name);
+    csv.write_record(names.chain([IN_BULK]))?;
+    for (i, b) in profiles.iter().enumerate() {
+        let in_bulk = bulk.is_some_and(|bulk| bulk.contains(&i));
+        let values = PROFILE_COLUMNS
+            .iter()
+            .map(|(_, value)| granseg_theory::number_text(value(b)));
+        csv.write_record(values.chain([u8::from(in_bulk).to_string()]))?;
+    }
+    csv.flush()
 }
 
 /// `summary.json` (pretty JSON) of a run's summary.
-pub fn write_summary(path: &Path, summary: &impl serde::Serialize) -> io::Result<()> {
-    write_atomically(path, |w| {
-        serde_json::to_writer_pretty(&mut *w, summary)?;
-        writeln!(w)
-    })
+pub fn summary(w: &mut dyn Write, summary: &impl serde::Serialize) -> io::Result<()> {
+    serde_json::to_writer_pretty(&mut *w, summary)?;
+    writeln!(w)
 }
 
 /// `snapshots.xyz`: one extended-XYZ frame per snapshot, as OVITO reads it. The comment
 /// line holds the cell (`Lattice`, `Origin`: y from −L_y/2), the periodic axes (`pbc`), the
 /// time and the units; each particle line is species (G gas, I impurity), position,
 /// velocity and radius. In d = 2 the cell's third vector is a unit length along z.
-pub fn write_snapshots(path: &Path, params: &Parameters, snapshots: &[Snapshot]) -> io::Result<()> {
-    write_atomically(path, |w| {
-        for s in snapshots {
-            write_frame(w, params, s)?;
-        }
-        Ok(())
-    })
+pub fn snapshots(w: &mut dyn Write, params: &Parameters, snapshots: &[Snapshot]) -> io::Result<()> {
+    for s in snapshots {
+        write_frame(w, params, s)?;
+    }
+    Ok(())
 }
 
 fn write_frame(w: &mut dyn Write, params: &Parameters, s: &Snapshot) -> io::Result<()> {

@@ -43,9 +43,13 @@ impl Stage {
     pub fn describe(&self, params: &Parameters) -> String {
         match *self {
             Stage::Warmup { tenths } => format!("{tenths} of 10 tenths of the warmup"),
-            Stage::Sampling { blocks } => {
-                format!("the warmup and {blocks} of {} sampling blocks", params.output.blocks)
-            }
+            Stage::Sampling { blocks } => match params.target {
+                None => format!("the warmup and {blocks} of {} sampling blocks", params.output.blocks),
+                Some(t) => format!(
+                    "the warmup and {blocks} sampling blocks (at least {}, at most {}, until the target errors)",
+                    t.min_blocks, t.max_blocks
+                ),
+            },
         }
     }
 }

@@ -1,6 +1,7 @@
 use crate::checkpoint::{Checkpoint, CheckpointError, Progress, Stage};
 use crate::summary::{Finished, Summary};
 use granseg_core::analysis::{self, merge, Analysis, AnalysisError, BinProfile, Context, EnergyBalance};
+use granseg_core::output;
 use granseg_core::{Block, Geometry, Parameters, Replica, Snapshot, WallSpeeds};
 use granseg_md::MdError;
 use rayon::prelude::*;
@@ -116,26 +117,30 @@ pub struct Outcome {
     pub summary: Summary,
     /// Frames of replica 0 for `snapshots.xyz` (if `output.snapshots`).
     pub snapshots: Vec<Snapshot>,
+    /// Whether the run's checkpoint holds it finished (it was saved at the end, or the run
+    /// resumed from such a file), so that outputs that could not be written can be written
+    /// from it; false for a run without a checkpoint.
+    pub kept: bool,
 }
 
 impl Outcome {
-    /// Write the run's files into the folder `dir`: profiles.csv, summary.json and (MD with
-    /// `output.snapshots`) snapshots.xyz, each atomically; an earlier run's snapshots.xyz,
-    /// which would not belong to these results, is removed.
+    /// Write the run's files into the folder `dir` as one set ([`output::OutputSet`]):
+    /// profiles.csv, summary.json and (MD with `output.snapshots`) snapshots.xyz, or, if one
+    /// cannot be written, none of them; an earlier run's snapshots.xyz, which would not belong
+    /// to these results, is removed with the set.
     pub fn write(&self, dir: &std::path::Path, params: &Parameters) -> std::io::Result<()> {
-        use granseg_core::output;
-        output::write_profiles(&dir.join("profiles.csv"), params, &self.analysis)?;
-        output::write_summary(&dir.join("summary.json"), &self.summary)?;
-        let snapshots = dir.join("snapshots.xyz");
-        if self.snapshots.is_empty() {
-            match std::fs::remove_file(&snapshots) {
-                Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(e),
-                _ => {}
-            }
-        } else {
-            output::write_snapshots(&snapshots, params, &self.snapshots)?;
+        self.write_on(dir, params, &output::FileSystem)
+    }
+
+    /// [`Outcome::write`] through `disk`.
+    pub fn write_on(&self, dir: &std::path::Path, params: &Parameters, disk: &dyn output::Disk) -> std::io::Result<()> {
+        let mut set = output::OutputSet::begin(dir, disk)?;
+        set.file(output::PROFILES, |w| output::profiles(w, params, &self.analysis))?;
+        if !self.snapshots.is_empty() {
+            set.file(output::SNAPSHOTS, |w| output::snapshots(w, params, &self.snapshots))?;
         }
-        Ok(())
+        set.file(output::SUMMARY, |w| output::summary(w, &self.summary))?;
+        set.commit(&output::RUN_FILES)
     }
 }
 
@@ -369,6 +374,29 @@ impl Saver<'_> {
     }
 }
 
+/// Whether the sampling of a run at `progress` is over: after every block without a target;
+/// with one, after the most blocks, or after the least and with the errors within the targets
+/// (judged on the blocks so far, as the run's end would judge them).
+fn sampled_enough(params: &Parameters, ctx: &Context, progress: &Progress) -> bool {
+    let Stage::Sampling { blocks } = progress.stage else {
+        return false;
+    };
+    match params.target {
+        None => blocks == params.output.blocks,
+        Some(t) if blocks >= t.max_blocks => true,
+        Some(t) if blocks < t.min_blocks => false,
+        Some(t) => {
+            let by_replica = &progress.by_replica;
+            let mut merged = Block::new(by_replica[0][0].geometry);
+            for b in by_replica.iter().flatten() {
+                merged.merge(b);
+            }
+            let max = |target: Option<f64>| target.unwrap_or(f64::INFINITY);
+            analysis::errors_within(&merged, by_replica, ctx, max(t.chi_err), max(t.lambda_err))
+        }
+    }
+}
+
 /// Run `params` to the end and analyse it.
 pub fn run(params: &Parameters, observer: &dyn Observer) -> Result<Outcome, RunError> {
     Run::new(params)?.execute(observer)
@@ -408,6 +436,9 @@ fn execute(run: Run, observer: &dyn Observer) -> Result<Outcome, RunError> {
     let done = AtomicBool::new(false);
     let mut cancelled = false;
     let mut not_kept = None;
+    // Whether the sampling is over (so at the start of a run resumed from a finished one).
+    let mut ended = sampled_enough(params, &ctx, &progress);
+    let mut kept = checkpoint.is_some() && ended;
     std::thread::scope(|scope| {
         let (counter, done_flag) = (&counter, &done);
         // Woken at the end (`unpark`), so that a run does not wait out the last 200 ms.
@@ -418,10 +449,9 @@ fn execute(run: Run, observer: &dyn Observer) -> Result<Outcome, RunError> {
             }
         });
         // One stretch after another, each ending at a stage a checkpoint can resume from.
-        let blocks = params.output.blocks;
-        loop {
+        let block = params.block_length();
+        while !ended {
             let next = match progress.stage {
-                Stage::Sampling { blocks: b } if b == blocks => break,
                 _ if observer.cancelled() => {
                     cancelled = true;
                     break;
@@ -450,7 +480,7 @@ fn execute(run: Run, observer: &dyn Observer) -> Result<Outcome, RunError> {
                     }
                 },
                 Stage::Sampling { blocks: b } => {
-                    let sampled = driver.sample(params.sample / blocks as f64);
+                    let sampled = driver.sample(block);
                     for (r, block) in sampled.into_iter().enumerate() {
                         progress.by_replica[r].push(block);
                     }
@@ -461,8 +491,10 @@ fn execute(run: Run, observer: &dyn Observer) -> Result<Outcome, RunError> {
             progress.stage = next;
             progress.counted = counter.load(Ordering::Relaxed);
             progress.wall_seconds = before + start.elapsed().as_secs_f64();
+            ended = sampled_enough(params, &ctx, &progress);
             // A failure is reported by the message; the run goes on.
-            let _ = saver.save(&driver, &progress, next == Stage::Sampling { blocks }, observer);
+            let saved = saver.save(&driver, &progress, ended, observer);
+            kept = checkpoint.is_some() && ended && saved.is_ok();
         }
         if cancelled && not_kept.is_none() {
             progress.wall_seconds = before + start.elapsed().as_secs_f64();
@@ -498,6 +530,7 @@ fn execute(run: Run, observer: &dyn Observer) -> Result<Outcome, RunError> {
         analysis,
         summary,
         snapshots: progress.snapshots,
+        kept,
     })
 }
 

@@ -63,6 +63,11 @@ pub struct Summary {
     pub local_lambda: Vec<LocalLambda>,
     /// Sampling blocks (of all replicas) that entered the error bars.
     pub blocks: usize,
+    /// Collisions per gas particle sampled (by each replica).
+    pub sampled: f64,
+    /// A run with a target error: the targets and whether the errors reached them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target: Option<TargetOutcome>,
     /// Case II: the bulk's energy balance and the wall-speed calibration.
     pub energy_balance: Option<EnergyBalance>,
     /// The wall speeds the run ended with.
@@ -89,6 +94,15 @@ pub struct Summary {
     /// In a sweep: the point.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub point: Option<PointName>,
+}
+
+/// The targets of a run that sampled to a target error (`None`: not asked), and whether
+/// `chi_err` and `lambda_err` reached them within `run.sample`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TargetOutcome {
+    pub lambda_err: Option<f64>,
+    pub chi_err: Option<f64>,
+    pub reached: bool,
 }
 
 /// The kinetic theory's values for a run.
@@ -371,6 +385,12 @@ impl Finished<'_> {
                 })
                 .collect(),
             blocks: a.blocks_used,
+            sampled: (self.blocks.len() / params.replicas) as f64 * params.block_length(),
+            target: params.target.map(|t| TargetOutcome {
+                lambda_err: t.lambda_err,
+                chi_err: t.chi_err,
+                reached: t.met(a.chi_err, a.lambda_err),
+            }),
             energy_balance,
             u_plus,
             u_minus,
@@ -397,6 +417,7 @@ impl Finished<'_> {
         summary.warnings = imbalance_warning(&summary, params)
             .into_iter()
             .chain(flatness_warnings(&checks))
+            .chain(target_warning(&summary, params))
             .collect();
         summary
     }
@@ -567,6 +588,29 @@ fn flat_checks(a: &Analysis, summary: &Summary, params: &Parameters) -> Vec<Flat
         });
     }
     checks
+}
+
+/// A warning if the run's target error was not reached within `run.sample`.
+fn target_warning(summary: &Summary, params: &Parameters) -> Option<String> {
+    let target = summary.target.filter(|t| !t.reached)?;
+    let error = |name: &str, err: Option<f64>, asked: Option<f64>| {
+        asked.map(|t| match err {
+            Some(e) => format!("{name} = {e:.2e} (target {t:.2e})"),
+            None => format!("{name} could not be estimated (target {t:.2e})"),
+        })
+    };
+    let errors: Vec<String> = [
+        error("lambda_err", summary.lambda_err, target.lambda_err),
+        error("chi_err", summary.chi_err, target.chi_err),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    Some(format!(
+        "the target error was not reached within run.sample = {} collisions per particle: {}; a larger run.sample, run.particles or run.replicas reaches it",
+        params.sample,
+        errors.join(", ")
+    ))
 }
 
 /// What brings a Case II bulk's heating and cooling together.

@@ -342,11 +342,18 @@ fn run_point(
         id: point.id.clone(),
         label: point.label.clone(),
     });
+    // The point's folder appears whole or not at all; if it cannot be written, the
+    // checkpoint holds the finished point and the next sweep writes it.
     let tmp = dir.join("points").join(format!(".{}.tmp", point.id));
+    let folder = dir.join("points").join(&point.id);
+    let named = |path: &Path| {
+        let shown = path.display().to_string();
+        move |e: std::io::Error| std::io::Error::new(e.kind(), format!("writing {shown}: {e}"))
+    };
     let _ = std::fs::remove_dir_all(&tmp);
-    std::fs::create_dir_all(&tmp)?;
+    std::fs::create_dir_all(&tmp).map_err(named(&tmp))?;
     outcome.write(&tmp, &point.params)?;
-    std::fs::rename(&tmp, dir.join("points").join(&point.id))?;
+    std::fs::rename(&tmp, &folder).map_err(named(&folder))?;
     checkpoint.remove()?;
     Ok(PointEnd::Done)
 }
@@ -543,7 +550,7 @@ pub fn merge(points: &[Point], dir: &Path) -> std::io::Result<Vec<Option<Summary
 }
 
 /// The columns of `results.csv`.
-pub const RESULT_COLUMNS: [&str; 24] = [
+pub const RESULT_COLUMNS: [&str; 26] = [
     "id",
     "seed",
     "engine",
@@ -566,6 +573,8 @@ pub const RESULT_COLUMNS: [&str; 24] = [
     "heat_flux_spread_noise",
     "pyy_spread",
     "pyy_spread_noise",
+    "sampled",
+    "target_reached",
     "wall_seconds",
     "label",
 ];
@@ -617,6 +626,8 @@ fn write_results(path: &Path, points: &[Point], summaries: &[Option<Summary>]) -
                 num(s.uniformity.heat_flux.noise),
                 num(s.uniformity.pyy.spread),
                 num(s.uniformity.pyy.noise),
+                num(Some(s.sampled)),
+                s.target.map_or(String::new(), |t| t.reached.to_string()),
                 num(Some(s.wall_seconds)),
                 p.label.clone(),
             ])?;

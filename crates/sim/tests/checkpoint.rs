@@ -110,6 +110,21 @@ fn dsmc_resumes_exactly_from_the_warmup_and_from_sampling() {
     assert_resumes_exactly(&p, "dsmc", &stops);
 }
 
+/// With a target error the run stops at the first block whose errors meet it: stopped and
+/// resumed, it stops at the same block, with the same numbers.
+#[test]
+fn a_run_to_a_target_error_stops_at_the_same_block_when_resumed() {
+    let run = "particles = 2000\nwarmup = 50\nsample = 400\nreplicas = 2\nblock = 5\ntarget_lambda_err = 0.06";
+    let p = params(&input("I", 0.8, 0.8, 2.0, 10.0, 3.0, run, ""));
+    let whole = common::run(&p);
+    // Between the fewest blocks (10, 50 collisions per particle) and the cap (400).
+    assert_eq!(whole.summary.sampled, 240.0);
+    assert!(whole.summary.target.is_some_and(|t| t.reached));
+    // Stopped in the warmup, then twice while sampling (the 11th check starts it).
+    let stops = [4, 15, 20].map(|k| StopAt::new(k, None));
+    assert_resumes_exactly(&p, "target", &stops);
+}
+
 #[test]
 fn a_case_ii_calibration_resumes_exactly() {
     let p = params(&input("II", 0.9, 0.9, 2.0, 10.0, 3.0, RUN, "[output]\nblocks = 4"));

@@ -365,21 +365,11 @@ fn md_agrees_with_dsmc_in_case_ii() {
     //   the same problem, so the ansatz's offset of paper_point_case_ii is not in it.
     let (md, dsmc) = md_and_dsmc(
         "II",
+        0.9,
         "particles = 10000\nwarmup = 300\nsample = 400",
         "[md]\nimpurities = 200",
     );
-    let imbalance = |o: &Outcome| json(o)["energy_balance"]["relative_imbalance"].as_f64().unwrap();
-    assert!(
-        imbalance(&md).abs() < 0.06,
-        "MD bulk energy balance off by {}",
-        imbalance(&md)
-    );
-    let balanced = |o: &Outcome| num(o, "a_star") / (1.0 + imbalance(o)).sqrt();
-    let (a_md, a_dsmc) = (balanced(&md), balanced(&dsmc));
-    assert!(
-        (a_md / a_dsmc - 1.0).abs() < 0.03,
-        "a* at balance: MD {a_md} vs DSMC {a_dsmc}"
-    );
+    assert_shear_agrees(&md, &dsmc);
     assert_agree(&md, &dsmc, "chi", 0.01 * num(&dsmc, "chi"));
     assert_agree(&md, &dsmc, "lambda", 0.0);
 }
@@ -395,6 +385,7 @@ fn md_agrees_with_dsmc_in_case_i() {
     // +0.073, +0.045 in Λ (combined errors 0.05-0.11).
     let (md, dsmc) = md_and_dsmc(
         "I",
+        0.9,
         "particles = 10000\nwarmup = 100\nsample = 400",
         "[md]\nimpurities = 200",
     );
@@ -402,13 +393,68 @@ fn md_agrees_with_dsmc_in_case_i() {
     assert_agree(&md, &dsmc, "lambda", 0.0);
 }
 
-/// MD and DSMC runs of the paper's point α = α0 = 0.9, μ = 2, h = 15, T+/T− = 5 in `case`.
-fn md_and_dsmc(case: &str, run_text: &str, md_table: &str) -> (Outcome, Outcome) {
-    let mut p = params(&input(case, 0.9, 0.9, 2.0, 15.0, 5.0, run_text, md_table));
+#[test]
+#[ignore = "validation: ~1 min in release"]
+fn md_agrees_with_dsmc_in_case_i_at_strong_inelasticity() {
+    // α = α0 = 0.6, μ = 2, otherwise as at α = 0.9. With seeds 7, 1, 2, 3 MD − DSMC was
+    // +0.0097, +0.0101, −0.0015, +0.0101 in χ (combined errors 0.008-0.014; +0.9, +1.2, −0.2,
+    // +0.7 of them) and +0.030, +0.043, +0.061, −0.072 in Λ (combined errors 0.05-0.10):
+    // within 3 combined errors, no allowance.
+    let (md, dsmc) = md_and_dsmc(
+        "I",
+        0.6,
+        "particles = 10000\nwarmup = 100\nsample = 400",
+        "[md]\nimpurities = 200",
+    );
+    assert_agree(&md, &dsmc, "chi", 0.0);
+    assert_agree(&md, &dsmc, "lambda", 0.0);
+}
+
+#[test]
+#[ignore = "validation: ~1 min in release"]
+fn md_agrees_with_dsmc_in_case_ii_at_strong_inelasticity() {
+    // α = α0 = 0.75, μ = 2, otherwise as at α = 0.9. With seeds 7, 1, 2, 3: MD's bulk energy
+    // balance +0.001, +0.010, +0.026, +0.019 (bounded at 0.06 as at 0.9); a* at balance
+    // 0.9%, 1.1%, 1.5%, 0.8% above DSMC's (bounded at 3%); MD − DSMC −0.0016, −0.0030,
+    // +0.0034, −0.0077 in χ (combined errors ~0.009) and +0.18, −0.087, +0.059, −0.155 in Λ
+    // (combined errors 0.09-0.18): χ and Λ within 3 combined errors, no allowance (at 0.9 χ
+    // needs 1% more for the finite density; here the differences stay within 0.8 errors).
+    let (md, dsmc) = md_and_dsmc(
+        "II",
+        0.75,
+        "particles = 10000\nwarmup = 300\nsample = 400",
+        "[md]\nimpurities = 200",
+    );
+    assert_shear_agrees(&md, &dsmc);
+    assert_agree(&md, &dsmc, "chi", 0.0);
+    assert_agree(&md, &dsmc, "lambda", 0.0);
+}
+
+/// MD and DSMC runs at α = α0 = `alpha`, μ = 2, h = 15, T+/T− = 5 in `case` (the paper's
+/// point at α = 0.9).
+fn md_and_dsmc(case: &str, alpha: f64, run_text: &str, md_table: &str) -> (Outcome, Outcome) {
+    let mut p = params(&input(case, alpha, alpha, 2.0, 15.0, 5.0, run_text, md_table));
     p.engine = granseg_core::Engine::Md;
     let md = run(&p);
-    let dsmc = run(&params(&input(case, 0.9, 0.9, 2.0, 15.0, 5.0, run_text, "")));
+    let dsmc = run(&params(&input(case, alpha, alpha, 2.0, 15.0, 5.0, run_text, "")));
     (md, dsmc)
+}
+
+/// Case II: MD's bulk energy balance within 0.06, and its a* at balance (a*/√(1 + δ) for an
+/// imbalance δ) within 3% of DSMC's (the bounds of `md_agrees_with_dsmc_in_case_ii`).
+fn assert_shear_agrees(md: &Outcome, dsmc: &Outcome) {
+    let imbalance = |o: &Outcome| json(o)["energy_balance"]["relative_imbalance"].as_f64().unwrap();
+    assert!(
+        imbalance(md).abs() < 0.06,
+        "MD bulk energy balance off by {}",
+        imbalance(md)
+    );
+    let balanced = |o: &Outcome| num(o, "a_star") / (1.0 + imbalance(o)).sqrt();
+    let (a_md, a_dsmc) = (balanced(md), balanced(dsmc));
+    assert!(
+        (a_md / a_dsmc - 1.0).abs() < 0.03,
+        "a* at balance: MD {a_md} vs DSMC {a_dsmc}"
+    );
 }
 
 /// `key` of the MD and DSMC runs within 3 combined standard errors plus `allowance`.

@@ -4,10 +4,12 @@
 mod dsmc;
 mod engine;
 mod md;
+mod target;
 
 pub use dsmc::DsmcSettings;
 pub use engine::Engine;
 pub use md::{MdSettings, DEFAULT_CELL_OCCUPANCY};
+pub use target::{Target, MIN_TARGET_BLOCKS};
 
 use crate::analysis::MIN_BULK_BINS;
 use crate::config::{Config, GasConfig, GeometryConfig, ImpurityConfig, OutputConfig, RunConfig};
@@ -129,8 +131,11 @@ pub struct Parameters {
     pub walls: WallSpeeds,
     pub particles: usize,
     pub warmup: f64,
+    /// Collisions per gas particle sampled (with a target: at most).
     pub sample: f64,
     pub replicas: usize,
+    /// Sampling to a target error, if asked for.
+    pub target: Option<Target>,
     pub dsmc: DsmcSettings,
     pub md: MdSettings,
     pub output: OutputSettings,
@@ -206,6 +211,7 @@ impl Parameters {
         let dsmc = DsmcSettings::new(&config.dsmc, h, particles)?;
         let md = MdSettings::new(&config.md, dim, particles)?;
         let output = output_settings(config, h, t_ratio)?;
+        let target = target::target(&config.run, sample, output.blocks)?;
         if output.snapshots && !engine.has_snapshots() {
             return Err(bad(
                 "output.snapshots",
@@ -225,11 +231,22 @@ impl Parameters {
             warmup,
             sample,
             replicas,
+            target,
             dsmc,
             md,
             output,
             config: config.clone(),
         })
+    }
+
+    /// Collisions per gas particle in each sampling block.
+    pub fn block_length(&self) -> f64 {
+        self.target.map_or(self.sample / self.output.blocks as f64, |t| t.block)
+    }
+
+    /// The sampling blocks per replica at most (without a target: exactly).
+    pub fn max_blocks(&self) -> usize {
+        self.target.map_or(self.output.blocks, |t| t.max_blocks)
     }
 
     pub fn dim(&self) -> Dim {
@@ -301,6 +318,9 @@ impl Parameters {
                 warmup: self.warmup,
                 sample: self.sample,
                 replicas: Some(whole(self.replicas)),
+                target_lambda_err: self.target.and_then(|t| t.lambda_err),
+                target_chi_err: self.target.and_then(|t| t.chi_err),
+                block: self.target.map(|t| t.block),
             },
             dsmc,
             md,
@@ -557,6 +577,29 @@ sample = 1000
         }
     }
 
+    /// A target makes `run.sample` the cap of blocks of `run.block` (default sample/100), at
+    /// least `output.blocks`; the resolved input keeps it.
+    #[test]
+    fn a_target_error_sets_the_blocks() {
+        let p = Parameters::new(&config(|c| c.run.target_lambda_err = Some(0.02))).unwrap();
+        let t = p.target.expect("a target");
+        assert_eq!((t.block, t.min_blocks, t.max_blocks), (10.0, 10, 100));
+        assert_eq!((p.block_length(), p.max_blocks()), (10.0, 100));
+        assert!(t.met(1.0, 0.02) && !t.met(0.0, 0.021) && !t.met(0.0, f64::NAN));
+        assert_eq!(
+            Parameters::new(&p.resolved()).unwrap(),
+            Parameters {
+                config: p.resolved(),
+                ..p.clone()
+            }
+        );
+        let whole = Parameters::new(&config(|c| c.run.sample = 1000.0)).unwrap();
+        assert_eq!(
+            (whole.target, whole.block_length(), whole.max_blocks()),
+            (None, 100.0, 10)
+        );
+    }
+
     #[test]
     fn every_range_is_checked() {
         type Edit = Box<dyn Fn(&mut Config)>;
@@ -604,6 +647,32 @@ sample = 1000
                     c.geometry.u_plus = Some(1.0)
                 }),
                 "geometry.u_plus = 1 is outside the allowed range: only in case = \"II\"",
+            ),
+            (
+                Box::new(|c| c.run.target_lambda_err = Some(0.0)),
+                "run.target_lambda_err = 0 is outside the allowed range: (0, 10]",
+            ),
+            (
+                Box::new(|c| c.run.target_chi_err = Some(f64::NAN)),
+                "run.target_chi_err = NaN",
+            ),
+            (
+                Box::new(|c| c.run.block = Some(10.0)),
+                "run.block = 10 is outside the allowed range: unset without run.target_lambda_err",
+            ),
+            (
+                Box::new(|c| {
+                    c.run.target_lambda_err = Some(0.02);
+                    c.output.blocks = Some(5)
+                }),
+                "output.blocks = 5 is outside the allowed range: [10, 10000] with a target error",
+            ),
+            (
+                Box::new(|c| {
+                    c.run.target_chi_err = Some(0.001);
+                    c.run.block = Some(200.0)
+                }),
+                "run.block = 200 is outside the allowed range: (0, 100]",
             ),
         ];
         for (edit, expected) in cases {
