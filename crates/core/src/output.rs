@@ -38,8 +38,9 @@ impl Disk for FileSystem {
     }
 }
 
-/// `error` with the file it happened to: "writing DIR/summary.json: No space left on device".
-fn named(path: &Path) -> impl Fn(io::Error) -> io::Error + '_ {
+/// An I/O error with the file it happened to: "writing DIR/summary.json: No space left on
+/// device (os error 28)" (its kind kept).
+pub fn named(path: &Path) -> impl Fn(io::Error) -> io::Error + '_ {
     move |e| io::Error::new(e.kind(), format!("writing {}: {e}", path.display()))
 }
 

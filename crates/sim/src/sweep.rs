@@ -346,14 +346,10 @@ fn run_point(
     // checkpoint holds the finished point and the next sweep writes it.
     let tmp = dir.join("points").join(format!(".{}.tmp", point.id));
     let folder = dir.join("points").join(&point.id);
-    let named = |path: &Path| {
-        let shown = path.display().to_string();
-        move |e: std::io::Error| std::io::Error::new(e.kind(), format!("writing {shown}: {e}"))
-    };
     let _ = std::fs::remove_dir_all(&tmp);
-    std::fs::create_dir_all(&tmp).map_err(named(&tmp))?;
+    std::fs::create_dir_all(&tmp).map_err(output::named(&tmp))?;
     outcome.write(&tmp, &point.params)?;
-    std::fs::rename(&tmp, &folder).map_err(named(&folder))?;
+    std::fs::rename(&tmp, &folder).map_err(output::named(&folder))?;
     checkpoint.remove()?;
     Ok(PointEnd::Done)
 }
