@@ -31,6 +31,8 @@ __version__ = _granseg.__version__
 __all__ = [
     "chi",
     "thermal_diffusion_factor",
+    "barodiffusion_factor",
+    "gravity_profile",
     "diffusion_coefficients",
     "marginal_mu",
     "marginal_mu_roots",
@@ -64,6 +66,40 @@ def thermal_diffusion_factor(alpha, alpha0, mu, omega, case: str = "I", dim: int
     Lambda < 0: the impurity goes to the hot wall; Lambda > 0: to the cold wall."""
     shape, (a, a0, m, o) = _broadcast(alpha=alpha, alpha0=alpha0, mu=mu, omega=omega)
     return _granseg.thermal_diffusion_factor(a, a0, m, o, case, dim).reshape(shape)
+
+
+def barodiffusion_factor(alpha, alpha0, mu, omega, case: str = "I", dim: int = 3) -> np.ndarray:
+    """Barodiffusion factor Lambda_p = (D0* + D*)/D0* = 1 - mu/chi at chi of the case: under
+    gravity, d ln(n0/n)/dy = -Lambda d ln T/dy - Lambda_p d ln p/dy (docs/theory/GRAVITY.md)."""
+    shape, (a, a0, m, o) = _broadcast(alpha=alpha, alpha0=alpha0, mu=mu, omega=omega)
+    return _granseg.barodiffusion_factor(a, a0, m, o, case, dim).reshape(shape)
+
+
+def gravity_profile(
+    y, T, lambda_: float, lambda_p: float, g: Optional[float] = None, n=None, p=None
+) -> Dict[str, np.ndarray]:
+    """The theory's n0/n along a profile under gravity (docs/theory/GRAVITY.md eq. 6):
+    n0/n = C T^-Lambda p^-Lambda_p over bins of equal width at increasing positions y, with C
+    such that sum(n * n0/n) = sum(n) (n0/n in units of its global N0/N).
+
+    Give the pressure p (for example n*T of a simulation's profiles), or gravity g along -y
+    (in units of T-/(m lambda), lengths in mean free paths), from which p is hydrostatic,
+    d ln p/dy = -g/T. n defaults to p/T. Returns a dict of "p" and "impurity_fraction"
+    (with the pressure term) and "impurity_fraction_no_gravity" (C T^-Lambda, VGK14)."""
+    y = np.ascontiguousarray(y, dtype=np.float64)
+    t = np.ascontiguousarray(T, dtype=np.float64)
+    if (g is None) == (p is None):
+        raise ValueError("give exactly one of g (hydrostatic pressure) and p (a measured pressure)")
+    if p is None:
+        p = _granseg.hydrostatic_pressure(y, t, float(g))
+    p = np.ascontiguousarray(p, dtype=np.float64)
+    n = p / t if n is None else np.ascontiguousarray(n, dtype=np.float64)
+    flat = np.ones_like(p)
+    return {
+        "p": p,
+        "impurity_fraction": _granseg.gravity_impurity_fraction(n, t, p, lambda_, lambda_p),
+        "impurity_fraction_no_gravity": _granseg.gravity_impurity_fraction(n, t, flat, lambda_, lambda_p),
+    }
 
 
 def diffusion_coefficients(

@@ -192,6 +192,72 @@ fn thermal_diffusion_factor<'py>(
     Ok(PyArray1::from_vec(py, out))
 }
 
+/// The barodiffusion factor Λ_p = (D0* + D*)/D0* = 1 − μ/χ for every point, at χ of the case
+/// (docs/theory/GRAVITY.md).
+#[pyfunction]
+fn barodiffusion_factor<'py>(
+    py: Python<'py>,
+    alpha: PyReadonlyArray1<'py, f64>,
+    alpha0: PyReadonlyArray1<'py, f64>,
+    mu: PyReadonlyArray1<'py, f64>,
+    omega: PyReadonlyArray1<'py, f64>,
+    case: &str,
+    dim: i64,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let case = case_of(case)?;
+    let out = per_point(py, [&alpha, &alpha0, &mu, &omega], dim, f64::NAN, |m| {
+        granseg_theory::gravity::barodiffusion(m, case)
+    })?;
+    Ok(PyArray1::from_vec(py, out))
+}
+
+/// p(y)/p(y[0]) of the gas at temperatures `t` under gravity g along −y (trapezoidal rule).
+#[pyfunction]
+fn hydrostatic_pressure<'py>(
+    py: Python<'py>,
+    y: PyReadonlyArray1<'py, f64>,
+    t: PyReadonlyArray1<'py, f64>,
+    g: f64,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let (y, t) = (slice(&y, "y")?, slice(&t, "T")?);
+    if y.len() != t.len() {
+        return Err(value_error("y and T must have the same length"));
+    }
+    if !y.windows(2).all(|w| w[1] > w[0]) {
+        return Err(value_error("y must increase"));
+    }
+    if let Some(bad) = t.iter().find(|t| !(**t > 0.0 && t.is_finite())) {
+        return Err(value_error(format!("T = {bad} is outside the allowed range (0, inf)")));
+    }
+    if !g.is_finite() {
+        return Err(value_error(format!("g = {g} is outside the allowed range (-inf, inf)")));
+    }
+    Ok(PyArray1::from_vec(py, granseg_theory::gravity::hydrostatic_pressure(y, t, g)))
+}
+
+/// (n0/n)/(N0/N) = C T^−Λ p^−Λ_p over bins of equal width (docs/theory/GRAVITY.md eq. 6).
+#[pyfunction]
+fn gravity_impurity_fraction<'py>(
+    py: Python<'py>,
+    n: PyReadonlyArray1<'py, f64>,
+    t: PyReadonlyArray1<'py, f64>,
+    p: PyReadonlyArray1<'py, f64>,
+    lambda_: f64,
+    lambda_p: f64,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let (n, t, p) = (slice(&n, "n")?, slice(&t, "T")?, slice(&p, "p")?);
+    if n.len() != t.len() || t.len() != p.len() || n.is_empty() {
+        return Err(value_error("n, T and p must have the same, nonzero length"));
+    }
+    for (name, values) in [("n", n), ("T", t), ("p", p)] {
+        if let Some(bad) = values.iter().find(|v| !(**v > 0.0 && v.is_finite())) {
+            return Err(value_error(format!("{name} = {bad} is outside the allowed range (0, inf)")));
+        }
+    }
+    let out = granseg_theory::gravity::impurity_fraction(n, t, p, lambda_, lambda_p);
+    Ok(PyArray1::from_vec(py, out))
+}
+
 /// Collision frequencies and diffusion coefficients (first and second Sonine) as a dict of
 /// arrays, at χ of the case.
 #[pyfunction]
@@ -668,6 +734,9 @@ fn _granseg(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(chi, m)?)?;
     m.add_function(wrap_pyfunction!(thermal_diffusion_factor, m)?)?;
     m.add_function(wrap_pyfunction!(diffusion_coefficients, m)?)?;
+    m.add_function(wrap_pyfunction!(barodiffusion_factor, m)?)?;
+    m.add_function(wrap_pyfunction!(hydrostatic_pressure, m)?)?;
+    m.add_function(wrap_pyfunction!(gravity_impurity_fraction, m)?)?;
     m.add_function(wrap_pyfunction!(marginal_mu_primary, m)?)?;
     m.add_function(wrap_pyfunction!(marginal_mu_roots, m)?)?;
     m.add_function(wrap_pyfunction!(profiles, m)?)?;

@@ -394,3 +394,30 @@ def test_a_long_theory_call_logs_its_progress(caplog):
     lines = [r.getMessage() for r in caplog.records if r.name == "granseg"]
     assert lines and " parts done (" in lines[0], lines
     assert all(r.levelname == "INFO" for r in caplog.records if r.name == "granseg")
+
+
+def test_gravity_theory_equals_cli_and_its_limits():
+    rows = cli_rows("theory", "gravity", "--alpha", "0.7,0.9", "--mu", "0.5,4", "--case", "II", "--gravity", "0.02",
+                    "--format", "json")
+    a = np.array([r["alpha"] for r in rows])
+    mu = np.array([r["mu"] for r in rows])
+    lp = granseg.barodiffusion_factor(a, 0.9, mu, 1.0, case="II")
+    np.testing.assert_allclose(lp, [r["lambda_p"] for r in rows], rtol=1e-14, atol=1e-16)
+    # Lambda_p = 1 - mu/chi (docs/theory/GRAVITY.md sec. 4).
+    np.testing.assert_allclose(lp, 1 - mu / granseg.chi(a, 0.9, mu, 1.0, case="II"), rtol=1e-12)
+    # An elastic isothermal gas: n0/n proportional to exp(-(m0 - m) g y / T), exactly.
+    y = np.linspace(-7.5, 7.5, 31)
+    T = np.full_like(y, 1.7)
+    mu0, g = 3.0, 0.05
+    lam = granseg.thermal_diffusion_factor(1.0, 1.0, mu0, 1.0)
+    prof = granseg.gravity_profile(y, T, float(lam), float(granseg.barodiffusion_factor(1.0, 1.0, mu0, 1.0)), g=g)
+    f = prof["impurity_fraction"]
+    np.testing.assert_allclose(np.log(f / f[0]), -(mu0 - 1) * g * (y - y[0]) / 1.7, rtol=0, atol=1e-12)
+    # g = 0: VGK14's profile, to the last digit.
+    Tg = 1 + 0.2 * (y - y[0])
+    zero = granseg.gravity_profile(y, Tg, -0.2, 0.45, g=0.0)
+    assert np.array_equal(zero["impurity_fraction"], zero["impurity_fraction_no_gravity"])
+    with pytest.raises(ValueError, match="exactly one of g"):
+        granseg.gravity_profile(y, T, 0.1, 0.2)
+    with pytest.raises(ValueError, match="T = -1"):
+        granseg.gravity_profile(y, -np.ones_like(y), 0.1, 0.2, g=0.1)

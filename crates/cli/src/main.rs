@@ -12,6 +12,7 @@ mod run_cmd;
 mod sweep_cmd;
 mod table;
 mod theory_cmd;
+mod theory_gravity;
 mod values;
 
 use clap::{Parser, Subcommand};

@@ -26,8 +26,8 @@ pub struct ReproduceArgs {
     /// DSMC only, fewer points and shorter runs: minutes on 2 cores (the default).
     #[arg(long)]
     pub quick: bool,
-    /// Minimal sizes, for tests.
-    #[arg(long, hide = true, conflicts_with_all = ["quick", "full"])]
+    /// Minimal sizes, for tests (with --full: the full plan's points in tiny runs).
+    #[arg(long, hide = true, conflicts_with = "quick")]
     pub smoke: bool,
     /// Points run at the same time, in [1, 1024] (default: all cores).
     #[arg(long)]
@@ -52,17 +52,12 @@ struct Plan {
     /// DSMC's `[base.run]` (and any later tables) of the sweep file.
     base: &'static str,
     /// The points MD runs beside DSMC (which runs every point), in both cases.
-    md: MdPoints,
+    md: Vec<Mech>,
     /// MD's `[base.run]` and later tables.
     md_base: &'static str,
-}
-
-/// Where a level runs MD.
-enum MdPoints {
-    /// At every point of the plan.
-    Everywhere,
-    /// At these points only.
-    At(&'static [Mech]),
+    /// MD's impurities per replica at a second run of the paper's point, in both cases, that
+    /// measures how much MD's impurities feed back on the gas (`None`: not run).
+    md_fraction: Option<u64>,
 }
 
 /// The paper's point of Figs. 2 and 3 (α = α0 = 0.9, μ = 2, ω = 1), where Quick runs MD.
@@ -81,9 +76,18 @@ const FIG2_MU: [f64; 2] = [0.5, 2.0];
 /// Fig. 4 brackets the theory's μ_c by these factors; Λ(μ) is interpolated to zero.
 const FIG4_FACTORS: [f64; 3] = [0.6, 1.0, 1.6];
 
+/// Smoke's run tables: minimal runs that exercise every path, the target error's too (a
+/// target so loose that the least number of blocks meets it).
+const SMOKE_BASE: &str =
+    "particles = 2000\nwarmup = 3\nsample = 6\nreplicas = 1\ntarget_lambda_err = 10.0\n[base.output]\nbins = 20\n";
+/// Smoke's MD tables: enough impurities that every bin sees one in so short a run.
+const SMOKE_MD_BASE: &str = "particles = 2000\nwarmup = 3\nsample = 6\nreplicas = 1\ntarget_lambda_err = 10.0\n\
+                             [base.output]\nbins = 20\n[base.md]\nimpurities = 400\n";
+
 /// The levels' points and run lengths. Quick and Full warm up for 600 collisions per
 /// particle, what the Case II wall-speed calibration needs to balance the bulk's heating and
-/// cooling (docs/VALIDATION.md).
+/// cooling (docs/VALIDATION.md). Full samples each point to a blocking error of Λ of 0.01
+/// (DSMC) and 0.03 (MD), or to its cap, in blocks of a hundredth of the cap.
 fn plan(level: Level) -> Plan {
     match level {
         Level::Smoke => Plan {
@@ -91,10 +95,10 @@ fn plan(level: Level) -> Plan {
             fig3_mu: vec![2.0],
             fig3_omega: vec![2.0],
             fig4_omega: vec![1.0],
-            base: "particles = 2000\nwarmup = 3\nsample = 6\nreplicas = 1\n[base.output]\nbins = 20\n",
-            md: MdPoints::At(&[PAPER_POINT]),
-            // Enough impurities that every bin sees one in so short a run.
-            md_base: "particles = 2000\nwarmup = 3\nsample = 6\nreplicas = 1\n[base.output]\nbins = 20\n[base.md]\nimpurities = 400\n",
+            base: SMOKE_BASE,
+            md: vec![PAPER_POINT],
+            md_base: SMOKE_MD_BASE,
+            md_fraction: None,
         },
         Level::Quick => Plan {
             alphas: vec![0.6, 0.75, 0.9],
@@ -102,23 +106,60 @@ fn plan(level: Level) -> Plan {
             fig3_omega: vec![0.5, 2.0],
             fig4_omega: vec![1.0],
             base: "particles = 20000\nwarmup = 600\nsample = 500\nreplicas = 1\n",
-            md: MdPoints::At(&[PAPER_POINT]),
+            md: vec![PAPER_POINT],
             // Two replicas: MD's Λ, from 400 impurities, gets the 20 blocks of two replicas for
             // its error bar, as in the coverage study of docs/VALIDATION.md (10 blocks of one
             // are too few to estimate a correlated error).
             md_base: "particles = 20000\nwarmup = 600\nsample = 500\nreplicas = 2\n",
+            md_fraction: None,
         },
         Level::Full => Plan {
-            alphas: vec![0.5, 0.6, 0.7, 0.8, 0.9, 0.95],
+            alphas: vec![0.5, 0.6, 0.7, 0.75, 0.8, 0.9, 0.95],
             fig3_mu: vec![0.25, 0.5, 2.0, 4.0, 8.0],
             fig3_omega: vec![0.5, 0.75, 1.5, 2.0, 3.0],
             fig4_omega: vec![0.5, 0.75, 1.0, 1.5, 2.0],
-            // MD with its default 2% impurities: more would change the gas (see examples/md_case_I.toml).
-            base: "particles = 20000\nwarmup = 600\nsample = 1000\nreplicas = 2\n",
-            md: MdPoints::Everywhere,
-            md_base: "particles = 20000\nwarmup = 600\nsample = 1000\nreplicas = 2\n",
+            base: "particles = 20000\nwarmup = 600\nsample = 2500\nreplicas = 1\ntarget_lambda_err = 0.01\n",
+            md: full_md_points(),
+            // MD with its default 2% impurities (400), two replicas as in Quick; the second run
+            // at the paper's point has 10%.
+            md_base: "particles = 20000\nwarmup = 600\nsample = 2000\nreplicas = 2\ntarget_lambda_err = 0.03\n",
+            md_fraction: Some(2000),
         },
     }
+}
+
+/// `plan(level)`'s points at Smoke's run lengths (`reproduce --smoke --full`: the full plan's
+/// every engine, case and figure path, in tiny runs).
+fn at_smoke_size(p: Plan) -> Plan {
+    Plan {
+        base: SMOKE_BASE,
+        md_base: SMOKE_MD_BASE,
+        md_fraction: p.md_fraction.map(|_| 800),
+        ..p
+    }
+}
+
+/// Full's MD points: Fig. 2's (α = α0 in {0.6, 0.75, 0.9}, μ in {0.5, 2}), Fig. 3's μ = 4
+/// and ω = 2, and Fig. 4's three at ω = 1 (Fig. 1 shows those of Fig. 2).
+fn full_md_points() -> Vec<Mech> {
+    let mut md: Vec<Mech> = [0.6, 0.75, 0.9]
+        .iter()
+        .flat_map(|&a| FIG2_MU.map(|mu| (a, a, mu, 1.0)))
+        .collect();
+    md.extend([(0.9, 0.9, 4.0, 1.0), (0.9, 0.9, 1.0, 2.0)]);
+    md.extend(fig4_points(1.0));
+    md
+}
+
+/// Fig. 4's points at `omega`: α = 0.9, α0 = 0.7 and μ the theory's μ_c times each of
+/// `FIG4_FACTORS` (rounded to 6 digits; none where the theory has no μ_c).
+fn fig4_points(omega: f64) -> Vec<Mech> {
+    mu_c_theory(omega, Case::I).map_or(Vec::new(), |mu_c| {
+        FIG4_FACTORS
+            .iter()
+            .map(|f| (0.9, 0.7, (mu_c * f * 1e6).round() / 1e6, omega))
+            .collect()
+    })
 }
 
 fn mu_c_theory(omega: f64, case: Case) -> Option<f64> {
@@ -149,11 +190,7 @@ fn points(p: &Plan) -> Vec<Mech> {
         add((0.9, 0.9, 1.0, omega));
     }
     for &omega in &p.fig4_omega {
-        if let Some(mu_c) = mu_c_theory(omega, Case::I) {
-            for f in FIG4_FACTORS {
-                add((0.9, 0.7, (mu_c * f * 1e6).round() / 1e6, omega));
-            }
-        }
+        fig4_points(omega).into_iter().for_each(&mut add);
     }
     set
 }
@@ -163,9 +200,9 @@ const SWEEP_SEED: u64 = 2014;
 
 /// The points `engine` runs: DSMC every point of the plan, MD those of `Plan::md`.
 fn engine_points(p: &Plan, engine: Engine) -> Vec<Mech> {
-    match (engine, &p.md) {
-        (Engine::Md, MdPoints::At(list)) => list.to_vec(),
-        _ => points(p),
+    match engine {
+        Engine::Md => p.md.clone(),
+        Engine::Dsmc => points(p),
     }
 }
 
@@ -175,9 +212,15 @@ fn sweep_text(p: &Plan, engine: Engine) -> String {
         "[sweep]\nseed = {SWEEP_SEED}\ncases = [\"I\", \"II\"]\nengines = [\"{}\"]\npoints = [\n",
         engine.name()
     );
-    let points = engine_points(p, engine);
-    for (a, a0, mu, om) in &points {
-        let _ = writeln!(t, "  {{ \"gas.alpha\" = {a:?}, \"impurity.alpha0\" = {a0:?}, \"impurity.mu\" = {mu:?}, \"impurity.omega\" = {om:?} }},");
+    let point = |(a, a0, mu, om): Mech| {
+        format!("  {{ \"gas.alpha\" = {a:?}, \"impurity.alpha0\" = {a0:?}, \"impurity.mu\" = {mu:?}, \"impurity.omega\" = {om:?}")
+    };
+    for m in engine_points(p, engine) {
+        t += &point(m);
+        t += " },\n";
+    }
+    if let (Engine::Md, Some(impurities)) = (engine, p.md_fraction) {
+        let _ = writeln!(t, "{}, \"md.impurities\" = {impurities} }},", point(PAPER_POINT));
     }
     t += "]\n[base]\nengine = \"dsmc\"\ncase = \"I\"\ndim = 3\n[base.gas]\nalpha = 0.9\n[base.impurity]\nalpha0 = 0.9\nmu = 1.0\nomega = 1.0\n";
     t += "[base.geometry]\nh = 15.0\nt_ratio = 5.0\n[base.run]\n";
@@ -194,6 +237,8 @@ struct Sim {
     mech: Mech,
     case: Case,
     engine: Engine,
+    /// Impurities per replica.
+    impurities: usize,
     chi: (f64, f64),
     /// Λ with its error bar: the blocking error combined with the paper's |Λ_bulk − Λ_whole|.
     lambda: (f64, f64),
@@ -206,6 +251,9 @@ struct Sim {
     flat: Option<bool>,
     /// The run's warnings (summary.json).
     warnings: Vec<String>,
+    /// A run with a target error: collisions per particle sampled, and whether the target
+    /// was reached before the cap.
+    target: Option<(f64, bool)>,
 }
 
 /// A value and its error bar (NaN where the run has none).
@@ -349,16 +397,19 @@ fn lambda_of(m: Mech, case: Case) -> Option<f64> {
 }
 
 pub fn run(args: &ReproduceArgs) -> Result<()> {
-    let level = if args.smoke {
-        Level::Smoke
-    } else if args.full {
+    let level = if args.full {
         Level::Full
+    } else if args.smoke {
+        Level::Smoke
     } else {
         Level::Quick
     };
     crate::sweep_cmd::check_jobs(args.jobs)?;
     let start = std::time::Instant::now();
-    let p = plan(level);
+    let p = match (level, args.smoke) {
+        (Level::Full, true) => at_smoke_size(plan(level)),
+        _ => plan(level),
+    };
     // One sweep per engine, run as one: MD's points, the longest, first.
     let files = [(Engine::Md, "sweep_md.toml"), (Engine::Dsmc, "sweep.toml")]
         .map(|(engine, name)| (name, sweep_text(&p, engine)));
@@ -425,6 +476,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
                 mech: (m.alpha, m.alpha0, m.mu, m.omega),
                 case,
                 engine: pt.params.engine,
+                impurities: pt.params.engine.impurities(&pt.params),
                 chi: with_error(s.chi, s.chi_err),
                 lambda: {
                     let (l, e) = with_error(s.lambda, s.lambda_err);
@@ -434,9 +486,14 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
                 heat_flux: with_error(q.spread, q.noise),
                 flat: q.flat,
                 warnings: s.warnings.clone(),
+                target: s.target.as_ref().map(|t| (s.sampled, t.reached)),
             })
         })
         .collect();
+    // The second MD run at the paper's point, with more impurities, is not a figure's point.
+    let (fraction, sims): (Vec<Sim>, Vec<Sim>) = sims
+        .into_iter()
+        .partition(|s| s.engine == Engine::Md && p.md_fraction == Some(s.impurities as u64));
     let mut rows = Vec::new();
     let figures = [
         figure1(&sims, &mut rows),
@@ -455,13 +512,14 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     let input = ReportInput {
         setting: &setting,
         sims: &sims,
+        fraction: &fraction,
         failures: &report.failures,
         seconds: (compute, seconds),
     };
     write_report(out, level, &input, &rows)?;
     println!(
         "reproduce ({level:?}): {} of {} points; {}; {:.0} s; wrote {}/REPORT.md",
-        sims.len(),
+        sims.len() + fraction.len(),
         sweep_points.len(),
         agreement(&distinct(&rows)),
         seconds,
@@ -687,12 +745,14 @@ fn figure4(sims: &[Sim], p: &Plan, rows: &mut Vec<Row>) -> (Figure, Data) {
                     mech: (0.9, 0.7, mu_c, omega),
                     case,
                     engine: *engine,
+                    impurities: 0,
                     chi: (f64::NAN, f64::NAN),
                     lambda: (mu_c, err),
                     lambda_blocking: err,
                     heat_flux: (f64::NAN, f64::NAN),
                     flat: None,
                     warnings: Vec::new(),
+                    target: None,
                 };
                 markers.push(marker(&s, omega, (mu_c, err), color));
                 let what = format!("mu_c at omega = {omega}");
@@ -787,6 +847,29 @@ struct Setting {
     md: String,
 }
 
+/// How a point's runs sample: "sampling N" collisions per particle, or to a target error.
+fn sampling(params: &granseg_core::Parameters) -> String {
+    match params.target {
+        None => format!("sampling {}", params.sample),
+        Some(t) => {
+            let mut targets = Vec::new();
+            if let Some(e) = t.lambda_err {
+                targets.push(format!("Λ's blocking error is at most {e}"));
+            }
+            if let Some(e) = t.chi_err {
+                targets.push(format!("χ's is at most {e}"));
+            }
+            format!(
+                "sampling in blocks of {} collisions per particle until {} (at least {} blocks, at most {})",
+                t.block,
+                targets.join(" and "),
+                t.min_blocks,
+                params.sample
+            )
+        }
+    }
+}
+
 fn setting(p: &Plan, points: &[sweep::Point]) -> Setting {
     let of = |engine: Engine| {
         points
@@ -796,23 +879,20 @@ fn setting(p: &Plan, points: &[sweep::Point]) -> Setting {
     };
     let first = of(Engine::Dsmc).expect("DSMC runs every point");
     let md_text = of(Engine::Md).map_or(String::new(), |md| {
-        let at = match p.md {
-            MdPoints::Everywhere => "every point".to_string(),
-            MdPoints::At(list) => list
-                .iter()
+        let at =
+            p.md.iter()
                 .map(|(a, a0, mu, om)| format!("α = {a}, α0 = {a0}, μ = {mu}, ω = {om}"))
                 .collect::<Vec<_>>()
-                .join("; "),
-        };
+                .join("; ");
         let impurities = md.engine.impurities(md);
         format!(
             "MD (packing fraction φ = {}, {} particles and {impurities} impurities: {:.0}% of the gas, real \
-             particles that collide with it; warmup {} and sampling {}, {} replica(s)) at {at}, both cases",
+             particles that collide with it; warmup {} and {}, {} replica(s)) at {at}, both cases",
             md.md.phi,
             md.particles,
             100.0 * impurities as f64 / md.particles as f64,
             md.warmup,
-            md.sample,
+            sampling(md),
             md.replicas
         )
     });
@@ -822,15 +902,15 @@ fn setting(p: &Plan, points: &[sweep::Point]) -> Setting {
         format!("; {md_text}")
     };
     let runs = format!(
-        "{}, d = 3, T+/T- = {}, h = {} mean free paths, {} particles, warmup {} and sampling {} \
-         collisions per particle, {} replica(s) per point, at every point{md}; sweep seed {SWEEP_SEED} (each \
+        "{}, d = 3, T+/T- = {}, h = {} mean free paths, {} particles, warmup {} collisions per particle \
+         and {}, {} replica(s) per point, at every point{md}; sweep seed {SWEEP_SEED} (each \
          point's seed in sweep/results.csv)",
         first.engine.label(),
         first.t_ratio,
         first.h,
         first.particles,
         first.warmup,
-        first.sample,
+        sampling(first),
         first.replicas
     );
     let list = |v: &[f64]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(", ");
@@ -850,7 +930,7 @@ fn setting(p: &Plan, points: &[sweep::Point]) -> Setting {
         coverage += ". At ω = 1 (the mimicry point) both cases' theories give the same μ_c, so \
                      Fig. 4's one point does not tell them apart";
     }
-    if matches!(p.md, MdPoints::At(_)) || p.fig4_omega.len() == 1 {
+    if p.fig4_omega.len() == 1 {
         coverage += " (reproduce --full simulates more of each figure, with MD)";
     }
     Setting {
@@ -927,6 +1007,22 @@ fn report_intro(setting: &Setting, rows: &[Row], sims: &[Sim], seconds: (f64, f6
     }
     flux += ".";
     intro.push(flux);
+    let capped: Vec<String> = sims
+        .iter()
+        .filter(|s| s.target.is_some_and(|(_, reached)| !reached))
+        .map(|s| format!("{} (Λ error {:.3})", name(s), s.lambda_blocking))
+        .collect();
+    let targeted = sims.iter().filter(|s| s.target.is_some()).count();
+    if targeted > 0 {
+        let mut line = format!(
+            "Target errors reached at {} of the {targeted} points that sampled to one",
+            targeted - capped.len()
+        );
+        if !capped.is_empty() {
+            line += &format!("; the others sampled to their cap: {}", capped.join("; "));
+        }
+        intro.push(line + ".");
+    }
     for s in sims {
         for warning in &s.warnings {
             intro.push(format!("Warning, {}: {warning}.", name(s)));
@@ -945,6 +1041,8 @@ fn report_intro(setting: &Setting, rows: &[Row], sims: &[Sim], seconds: (f64, f6
 struct ReportInput<'a> {
     setting: &'a Setting,
     sims: &'a [Sim],
+    /// MD's runs with more impurities (`Plan::md_fraction`).
+    fraction: &'a [Sim],
     failures: &'a [String],
     seconds: (f64, f64),
 }
@@ -964,7 +1062,7 @@ const MD_HEADER: [&str; 8] = [
 /// The report's comparison of MD with DSMC at every point both simulated: a paragraph and
 /// the table's rows (χ and Λ with their blocking errors, combined in quadrature; agreement
 /// within two combined errors). `None` without MD points.
-fn md_against_dsmc(sims: &[Sim], setting: &Setting) -> Option<(String, Vec<[String; 8]>)> {
+fn md_against_dsmc(sims: &[Sim], fraction: &[Sim], setting: &Setting) -> Option<(String, Vec<[String; 8]>)> {
     let pairs: Vec<(&Sim, &Sim)> = sims
         .iter()
         .filter(|s| s.engine == Engine::Md)
@@ -1033,18 +1131,62 @@ fn md_against_dsmc(sims: &[Sim], setting: &Setting) -> Option<(String, Vec<[Stri
     let paragraph = format!(
         "MD solves no kinetic equation: it tests the Boltzmann description itself, which DSMC assumes. \
          {agree} of {} values agree within two combined errors (MD's and DSMC's blocking errors in \
-         quadrature). {verdict}. {}. Those impurities feed back on the gas, as tracers do not: at 10% \
-         impurities of mass 2 they lowered Case I's q_y by 8% (docs/VALIDATION.md); at this fraction the \
-         effect is not measured by this reproduction.",
+         quadrature). {verdict}. {}. {}",
         rows.len(),
-        setting.md
+        setting.md,
+        feedback(sims, fraction)
     );
     Some((paragraph, rows))
 }
 
+/// What MD's impurities do to the gas: the runs with more impurities (`fraction`) against
+/// those at the figures' fraction, at the same point and case.
+fn feedback(sims: &[Sim], fraction: &[Sim]) -> String {
+    let compared: Vec<String> = fraction
+        .iter()
+        .filter_map(|more| {
+            let base = sims
+                .iter()
+                .find(|s| s.engine == Engine::Md && s.mech == more.mech && s.case == more.case)?;
+            let difference = |m: (f64, f64), b: (f64, f64)| format!("{:+.4} ± {:.4}", m.0 - b.0, m.1.hypot(b.1));
+            Some(format!(
+                "Case {}: χ {}, Λ {} (q_y's spread over the bulk {:.3} against {:.3})",
+                more.case,
+                difference(more.chi, base.chi),
+                difference(
+                    (more.lambda.0, more.lambda_blocking),
+                    (base.lambda.0, base.lambda_blocking)
+                ),
+                more.heat_flux.0,
+                base.heat_flux.0
+            ))
+        })
+        .collect();
+    match (fraction.first(), sims.iter().find(|s| s.engine == Engine::Md)) {
+        (Some(more), Some(base)) if !compared.is_empty() && more.impurities > base.impurities => {
+            let (a, a0, mu, omega) = more.mech;
+            format!(
+                "Those impurities feed back on the gas, as tracers do not. Measured here at α = {a}, α0 = {a0}, \
+                 μ = {mu}, ω = {omega} by a second MD run with {} impurities instead of {}, its values minus \
+                 the figures' (with their combined blocking errors): {}. The impurities' effect on the figures' \
+                 runs, taken as linear in their number, is {:.0}% of these differences.",
+                more.impurities,
+                base.impurities,
+                compared.join("; "),
+                100.0 * base.impurities as f64 / (more.impurities - base.impurities) as f64
+            )
+        }
+        _ => "Those impurities feed back on the gas, as tracers do not; this reproduction does not measure by \
+              how much (reproduce --full does, by a second run at the paper's point with 10% impurities; \
+              docs/VALIDATION.md has the measurement at this point)."
+            .to_string(),
+    }
+}
+
 fn write_report(out: &Path, level: Level, input: &ReportInput, rows: &[Row]) -> Result<()> {
-    let intro = report_intro(input.setting, rows, input.sims, input.seconds);
-    let md_section = md_against_dsmc(input.sims, input.setting);
+    let simulated: Vec<Sim> = input.sims.iter().chain(input.fraction).cloned().collect();
+    let intro = report_intro(input.setting, rows, &simulated, input.seconds);
+    let md_section = md_against_dsmc(input.sims, input.fraction, input.setting);
     let failures = input.failures;
     // Every figure, in order, with its image, even one without simulated values.
     let by_figure: Vec<(&str, &str, Vec<&Row>)> = FIGURES

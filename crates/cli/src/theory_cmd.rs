@@ -34,6 +34,14 @@ pub enum TheoryCommand {
     Profile(ProfileArgs),
     /// The theory tables behind VGK14 Figs. 1-4 (d = 3); `--out DIR` writes them as CSV.
     Figures(FiguresArgs),
+    /// Segregation under gravity g along -y (docs/theory/GRAVITY.md): the barodiffusion
+    /// factor Lambda_p = 1 - mu/chi of d ln(n0/n)/dy = -Lambda d ln T/dy - Lambda_p d ln p/dy,
+    /// and how large the gravity term is against the thermal one across the slab.
+    Gravity(crate::theory_gravity::GravityArgs),
+    /// The theory's n0/n(y) for the n(y) and T(y) of a simulation's profiles.csv, with the
+    /// pressure term (p = nT, hydrostatic under gravity) and without it (VGK14), beside the
+    /// simulation's n0/n.
+    GravityProfile(crate::theory_gravity::GravityProfileArgs),
 }
 
 /// Which of the two steady states.
@@ -201,6 +209,21 @@ pub fn run(cmd: &TheoryCommand, command: &str) -> Result<()> {
         TheoryCommand::Marginal(m) => write_one(&mut out, &marginal_table(m)?, m.common.format, command),
         TheoryCommand::Profile(p) => profile(&mut out, p, command),
         TheoryCommand::Figures(f) => run_figures(&mut out, f, command),
+        TheoryCommand::Gravity(g) => {
+            let table = crate::theory_gravity::gravity_table(g)?;
+            table.write(
+                &mut out,
+                g.point.common.format,
+                command,
+                crate::theory_gravity::GRAVITY_UNITS,
+            )?;
+            Ok(())
+        }
+        TheoryCommand::GravityProfile(g) => {
+            let table = crate::theory_gravity::gravity_profile_table(g)?;
+            table.write(&mut out, g.format, command, &crate::theory_gravity::profile_units())?;
+            Ok(())
+        }
     }
 }
 
@@ -259,7 +282,7 @@ pub fn points(p: &PointArgs) -> Result<Vec<(Mechanics, Case)>> {
 }
 
 /// The leading columns of every per-point row.
-fn key_cells(m: &Mechanics, case: Case) -> Vec<Cell> {
+pub(crate) fn key_cells(m: &Mechanics, case: Case) -> Vec<Cell> {
     vec![
         m.alpha.into(),
         m.alpha0.into(),
@@ -272,7 +295,7 @@ fn key_cells(m: &Mechanics, case: Case) -> Vec<Cell> {
 
 const KEY_COLUMNS: [&str; 6] = ["alpha", "alpha0", "mu", "omega", "dim", "case"];
 
-fn columns(extra: &[&'static str]) -> Vec<&'static str> {
+pub(crate) fn columns(extra: &[&'static str]) -> Vec<&'static str> {
     KEY_COLUMNS.iter().chain(extra).copied().collect()
 }
 

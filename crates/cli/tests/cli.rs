@@ -35,7 +35,7 @@ fn json(args: &[&str]) -> Vec<Value> {
     document["rows"].as_array().unwrap().clone()
 }
 
-const SUBCOMMANDS: [&str; 5] = ["chi", "lambda", "coefficients", "marginal", "profile"];
+const SUBCOMMANDS: [&str; 6] = ["chi", "lambda", "coefficients", "marginal", "profile", "gravity"];
 
 #[test]
 fn every_subcommand_in_every_format() {
@@ -170,7 +170,19 @@ fn figures_print_and_write_csv() {
 }
 
 /// (arguments, what the one-line message must contain)
-const BAD_INPUT: [(&[&str], &str); 15] = [
+const BAD_INPUT: [(&[&str], &str); 18] = [
+    (
+        &["theory", "gravity", "--gravity", "1000"],
+        "--gravity = 1000 is outside the allowed range [-100, 100]",
+    ),
+    (
+        &["theory", "gravity-profile", "/nonexistent/profiles.csv"],
+        "/nonexistent/profiles.csv: No such file",
+    ),
+    (
+        &["theory", "gravity-profile", "Cargo.toml"],
+        "Cargo.toml: no \"# input:\" lines",
+    ),
     (
         &["theory", "lambda", "--alpha", "1.5"],
         "alpha = 1.5 is outside the allowed range (0, 1]",
@@ -339,4 +351,54 @@ fn a_closed_pipe_is_not_an_error() {
             String::from_utf8_lossy(&out.stderr)
         );
     }
+}
+
+#[test]
+fn gravity_zero_leaves_lambda_and_profiles_compare_with_a_run() {
+    // g = 0: Λ as `theory lambda` prints it, Λ_p = 1 − μ/χ, and no gravity term.
+    let rows = json(&["theory", "gravity", "--mu", "0.5,2", "--format", "json"]);
+    let lambdas = json(&["theory", "lambda", "--mu", "0.5,2", "--format", "json"]);
+    for (g, l) in rows.iter().zip(&lambdas) {
+        assert_eq!(g["lambda"], l["lambda"]);
+        let (chi, mu) = (g["chi"].as_f64().unwrap(), g["mu"].as_f64().unwrap());
+        assert!((g["lambda_p"].as_f64().unwrap() - (1.0 - mu / chi)).abs() < 1e-13);
+        assert_eq!(g["gravity_over_thermal_middle"].as_f64(), Some(0.0));
+    }
+    // The theory's n0/n beside a short run's, each with mean 1 over the bulk (weights n).
+    let dir = std::env::temp_dir().join(format!("granseg-gravity-profile-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let input = dir.join("in.toml");
+    std::fs::write(
+        &input,
+        "engine = \"dsmc\"\ndim = 3\ncase = \"I\"\nseed = 1\n[gas]\nalpha = 0.9\n[impurity]\nalpha0 = 0.9\nmu = 2.0\nomega = 1.0\n\
+         [geometry]\nh = 15.0\nt_ratio = 5.0\n[run]\nparticles = 2000\nwarmup = 20\nsample = 20\n[output]\nbins = 20\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    stdout_ok(&[
+        "run",
+        input.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    let profiles = out.join("profiles.csv");
+    let rows = json(&[
+        "theory",
+        "gravity-profile",
+        profiles.to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
+    assert!(rows.len() >= 2);
+    for key in ["n0_over_n", "theory", "theory_no_gravity"] {
+        let weighted: f64 = rows
+            .iter()
+            .map(|r| r["n"].as_f64().unwrap() * r[key].as_f64().unwrap())
+            .sum();
+        let total: f64 = rows.iter().map(|r| r["n"].as_f64().unwrap()).sum();
+        assert!((weighted / total - 1.0).abs() < 1e-12, "{key}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -139,3 +139,52 @@ fn too_many_jobs_are_bad_input() {
         "{stderr}"
     );
 }
+
+/// `reproduce --full`'s plan at Smoke's run lengths: every engine, case and figure path of
+/// the full level, its target errors and MD's second impurity fraction.
+#[test]
+fn full_plan_at_smoke_size_writes_every_figure_with_md() {
+    let dir = std::env::temp_dir().join(format!("granseg-reproduce-full-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let o = Command::new(env!("CARGO_BIN_EXE_granseg"))
+        .args(["reproduce", "--smoke", "--full", "--out", dir.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    // 49 points by DSMC and 11 (and the paper's point again) by MD, in both cases.
+    assert!(stdout.contains("reproduce (Full): 122 of 122 points"), "{stdout}");
+    // Every figure has MD points, in both cases (Fig. 4: μ_c from MD's Λ at ω = 1).
+    for stem in ["fig1_chi", "fig2_lambda_alpha", "fig3_lambda_mu_omega", "fig4_marginal"] {
+        let csv = std::fs::read_to_string(dir.join(format!("{stem}.csv"))).unwrap();
+        for case in ["I", "II"] {
+            assert!(csv.contains(&format!(",{case},md,")), "{stem}.csv lacks Case {case} MD");
+        }
+        assert!(dir.join(format!("{stem}.svg")).exists() && dir.join(format!("{stem}.png")).exists());
+    }
+    // Fig. 2's MD at three alphas and both mass ratios.
+    let fig2 = std::fs::read_to_string(dir.join("fig2_lambda_alpha.csv")).unwrap();
+    for mu in ["0.5", "2"] {
+        for alpha in ["0.6", "0.75", "0.9"] {
+            assert!(
+                fig2.contains(&format!("\nsimulation,μ = {mu},I,md,{alpha},")),
+                "Fig. 2 lacks MD at μ = {mu}, α = {alpha}"
+            );
+        }
+    }
+    // Both engines sample to a target error (Smoke's, which 10 blocks meet).
+    for file in ["sweep.toml", "sweep_md.toml"] {
+        let text = std::fs::read_to_string(dir.join(file)).unwrap();
+        assert!(text.contains("target_lambda_err = 10.0\n"), "{file}");
+    }
+    let report = std::fs::read_to_string(dir.join("REPORT.md")).unwrap();
+    assert!(report.contains("until Λ's blocking error is at most"), "{report}");
+    // The MD table: χ and Λ at 11 points in 2 cases.
+    let md_table = report.split_once("## MD against DSMC").expect("an MD section").1;
+    assert_eq!(md_table.matches("\n| ").count() - 1, 44, "{md_table}");
+    assert!(
+        md_table.contains("by a second MD run with 800 impurities instead of 400"),
+        "{md_table}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

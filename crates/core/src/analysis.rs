@@ -40,6 +40,9 @@ pub struct BinProfile {
     pub p_yy_flux: f64,
     /// P_xy from the x-momentum crossing flux.
     pub p_xy_flux: f64,
+    /// g times the gas's mass per unit area between the bottom wall and the bin's centre:
+    /// under gravity the momentum balance keeps P_yy + this uniform (0 without gravity).
+    pub weight_below: f64,
     /// Local cooling rate ζ (energy lost per unit volume and time over (d/2) n T).
     pub cooling_rate: f64,
     /// Local forcing rate (energy injected per unit volume and time over (d/2) n T).
@@ -154,6 +157,8 @@ pub struct Context {
     /// Impurity mass ratio μ (for T0).
     pub mu: f64,
     pub bulk_exclusion: f64,
+    /// The acceleration along −y (`geometry.gravity`).
+    pub gravity: f64,
 }
 
 /// The profiles of one block (or of the merged blocks).
@@ -163,11 +168,20 @@ pub fn profiles(block: &Block, ctx: &Context) -> Vec<BinProfile> {
     let width = g.width();
     let rate_norm = 1.0 / (width * block.time.max(f64::MIN_POSITIVE));
     let plane_flux = |k: usize, q: usize| block.planes[k][q] / block.time.max(f64::MIN_POSITIVE);
+    let density = |b: usize| block.gas[b][0] / block.gas_particle_snapshots * g.h / width;
+    let mut below = 0.0;
     (0..g.bins)
         .map(|b| {
+            let weight_below = if ctx.gravity == 0.0 {
+                0.0
+            } else {
+                let centre = below + 0.5 * density(b) * width;
+                below += density(b) * width;
+                ctx.gravity * centre
+            };
             let m = &block.gas[b];
             let c = m[0].max(f64::MIN_POSITIVE);
-            let n = m[0] / block.gas_particle_snapshots * g.h / width;
+            let n = density(b);
             let u = [m[1] / c, m[2] / c, m[3] / c];
             let mean_sq = [m[4] / c, m[5] / c, m[6] / c];
             let v2 = mean_sq[0] + mean_sq[1] + mean_sq[2];
@@ -202,6 +216,7 @@ pub fn profiles(block: &Block, ctx: &Context) -> Vec<BinProfile> {
                 q_y: energy_flux - u[0] * p_xy_flux,
                 p_yy_flux,
                 p_xy_flux,
+                weight_below,
                 cooling_rate,
                 forcing_rate: block.forcing[b] * rate_norm / thermal,
                 zeta_star: cooling_rate / nu,
@@ -242,8 +257,9 @@ fn spread(values: &[f64], noise: f64) -> Spread {
     }
 }
 
-/// The bulk profiles whose flatness is checked: q_y, P_yy and P_xy from the plane fluxes.
-const FLAT: [fn(&BinProfile) -> f64; 3] = [|b| b.q_y, |b| b.p_yy_flux, |b| b.p_xy_flux];
+/// The bulk profiles whose flatness is checked: q_y, P_yy and P_xy from the plane fluxes
+/// (P_yy with the weight of the gas below, which makes it uniform under gravity too).
+const FLAT: [fn(&BinProfile) -> f64; 3] = [|b| b.q_y, |b| b.p_yy_flux + b.weight_below, |b| b.p_xy_flux];
 
 /// √(mean over the bins of σ_i²) for each profile of `FLAT`, σ_i the standard error of bin
 /// i's departure from the bulk mean over the batches in `batches` (each the bulk bins of one
@@ -646,6 +662,7 @@ mod tests {
             dim: Dim::Three,
             mu: 2.0,
             bulk_exclusion: 0.0,
+            gravity: 0.0,
         };
         let a = analyse(&block, &[vec![block.clone(); 2], vec![block.clone(); 2]], &ctx).unwrap();
         assert!((a.lambda - 0.2).abs() < 1e-12, "{}", a.lambda);
@@ -661,6 +678,7 @@ mod tests {
             dim: Dim::Three,
             mu: 2.0,
             bulk_exclusion: 0.0,
+            gravity: 0.0,
         };
         // Blocks whose Λ and χ wander (a slow drift and a fast wobble), so that the levels'
         // errors differ.
@@ -710,6 +728,7 @@ mod tests {
             dim: Dim::Three,
             mu: 1.0,
             bulk_exclusion: 100.0,
+            gravity: 0.0,
         };
         assert!(matches!(
             analyse(&block, &[], &ctx),

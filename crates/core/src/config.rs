@@ -71,6 +71,9 @@ pub struct GeometryConfig {
     pub u_plus: Option<f64>,
     /// Bottom wall speed along x (Case II only; with `u_plus`).
     pub u_minus: Option<f64>,
+    /// Gravity: the acceleration along −y (towards the bottom wall, at T−), in units of
+    /// T−/(m λ) with λ the mean free path of the mean density. Default 0. DSMC only.
+    pub gravity: Option<f64>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -118,6 +118,8 @@ const REORDER_EVERY: u64 = 16;
 struct Flight {
     half: f64,
     dt: f64,
+    /// The acceleration along −y (0: straight flights).
+    gravity: f64,
     inv_width: f64,
     last_cell: usize,
     dim: Dim,
@@ -132,6 +134,8 @@ pub struct Dsmc {
     h: f64,
     cells: usize,
     dt: f64,
+    /// The acceleration along −y, `geometry.gravity`.
+    gravity: f64,
     /// Moments are sampled every this many steps.
     sample_every: u64,
     alpha: f64,
@@ -179,6 +183,7 @@ impl Dsmc {
             h,
             cells,
             dt: params.dsmc.time_step,
+            gravity: params.gravity,
             sample_every: params.output.sample_every as u64,
             alpha: m.alpha,
             tracer_kick: m.mass_fraction_gas() * (1.0 + m.alpha0),
@@ -303,6 +308,7 @@ impl Dsmc {
         let flight = Flight {
             half: 0.5 * self.h,
             dt: self.dt,
+            gravity: self.gravity,
             inv_width: self.cells as f64 / self.h,
             last_cell: self.cells - 1,
             dim: self.dim,
@@ -514,9 +520,10 @@ fn pair_mut(v: &mut [[f64; 3]], i: usize, j: usize) -> (&mut [f64; 3], &mut [f64
     }
 }
 
-/// Free flight of one species over Δt with diffuse walls; fills `cell` and counts each cell's
-/// occupation into `start[c + 1]`. With `SAMPLE`, every crossing of a sampling plane (walls
-/// included) is counted in the block with weight `w`.
+/// Free flight of one species over Δt with diffuse walls, straight or (with gravity) on
+/// parabolas; fills `cell` and counts each cell's occupation into `start[c + 1]`. With
+/// `SAMPLE`, every crossing of a sampling plane (walls included) is counted in the block with
+/// weight `w`.
 fn fly<const SAMPLE: bool>(sp: &mut Species, f: &Flight, rng: &mut Xoshiro, mut block: Option<&mut Block>, w: f64) {
     let n = sp.len();
     sp.cell.resize(n, 0);
@@ -526,7 +533,11 @@ fn fly<const SAMPLE: bool>(sp: &mut Species, f: &Flight, rng: &mut Xoshiro, mut 
         let y0 = sp.y[i];
         let vy = sp.v[i][1];
         let straight = y0 + vy * f.dt;
-        let y = if straight.abs() <= f.half {
+        let y = if f.gravity != 0.0 {
+            let (y, v) = parabola::<SAMPLE>(y0, sp.v[i], sp.mass, f, rng, block.as_deref_mut(), w);
+            sp.v[i] = v;
+            y
+        } else if straight.abs() <= f.half {
             if SAMPLE {
                 if let Some(b) = block.as_deref_mut() {
                     b.cross_between(y0, straight, sp.v[i], w);
@@ -586,6 +597,120 @@ fn bounce<const SAMPLE: bool>(
                 b.cross_between(y, next, v, w);
             }
             return (next, v);
+        }
+    }
+}
+
+/// A flight under the acceleration g along −y for Δt: exact parabolas, each wall reached at
+/// its exact time and left with a diffuse reflection (again if reached once more), every
+/// plane crossed counted with the velocity at that plane. Returns the final position and
+/// velocity.
+fn parabola<const SAMPLE: bool>(
+    mut y: f64,
+    mut v: [f64; 3],
+    mass: f64,
+    f: &Flight,
+    rng: &mut Xoshiro,
+    mut block: Option<&mut Block>,
+    w: f64,
+) -> (f64, [f64; 3]) {
+    let g = f.gravity;
+    let mut t = f.dt;
+    loop {
+        let (hit, top) = wall_time(y, v[1], g, f.half);
+        if hit >= t {
+            if let (true, Some(b)) = (SAMPLE, block.as_deref_mut()) {
+                cross_parabola(b, y, v, g, t, w);
+            }
+            let end = (y + v[1] * t - 0.5 * g * t * t).clamp(-f.half, f.half);
+            v[1] -= g * t;
+            return (end, v);
+        }
+        let mut arriving = v;
+        arriving[1] -= g * hit;
+        let (out, wall_y) = if top {
+            (f.top.emit(mass, -1.0, f.dim, rng), f.half)
+        } else {
+            (f.bottom.emit(mass, 1.0, f.dim, rng), -f.half)
+        };
+        if let (true, Some(b)) = (SAMPLE, block.as_deref_mut()) {
+            cross_parabola(b, y, v, g, hit, w);
+            let (plane, sign) = if top { (b.geometry.bins, 1.0) } else { (0, -1.0) };
+            b.cross(plane, sign, arriving, w);
+            b.cross(plane, -sign, out, w);
+        }
+        t -= hit;
+        y = wall_y;
+        v = out;
+    }
+}
+
+/// The first time t > 0 at which y + v_y t − g t²/2 reaches a wall at ±half, and whether it is
+/// the top one (t = ∞: neither). At a wall and moving out of the slab: t = 0.
+fn wall_time(y: f64, vy: f64, g: f64, half: f64) -> (f64, bool) {
+    let (to_top, to_bottom) = (half - y, y + half);
+    let top = if to_top <= 0.0 && vy > 0.0 {
+        0.0
+    } else {
+        first_root(-0.5 * g, vy, -to_top)
+    };
+    let bottom = if to_bottom <= 0.0 && vy < 0.0 {
+        0.0
+    } else {
+        first_root(-0.5 * g, vy, to_bottom)
+    };
+    if top < bottom {
+        (top, true)
+    } else {
+        (bottom, false)
+    }
+}
+
+/// The smallest root t > 0 of a t² + b t + c = 0 (a ≠ 0), or ∞; the roots in the form that
+/// keeps their precision when one of them is small.
+fn first_root(a: f64, b: f64, c: f64) -> f64 {
+    let disc = b * b - 4.0 * a * c;
+    if disc < 0.0 {
+        return f64::INFINITY;
+    }
+    let q = -0.5 * (b + if b < 0.0 { -disc.sqrt() } else { disc.sqrt() });
+    [q / a, if q != 0.0 { c / q } else { f64::NAN }]
+        .into_iter()
+        .filter(|t| *t > 0.0)
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Every interior plane crossed by the parabola from (y, v) over time t (inside the slab),
+/// each with the velocity at the plane: on each side of the turning point at t = v_y/g the
+/// path is monotonic, and v_y² = v_y(0)² − 2g(y_k − y).
+fn cross_parabola(b: &mut Block, y: f64, v: [f64; 3], g: f64, t: f64, w: f64) {
+    let turn = v[1] / g;
+    let end = y + v[1] * t - 0.5 * g * t * t;
+    if turn > 0.0 && turn < t {
+        let apex = y + 0.5 * v[1] * turn;
+        cross_monotonic(b, y, apex, v, g, y, w);
+        cross_monotonic(b, apex, end, v, g, y, w);
+    } else {
+        cross_monotonic(b, y, end, v, g, y, w);
+    }
+}
+
+/// The planes between ya and yb on a monotonic stretch of the parabola through (y0, v).
+fn cross_monotonic(b: &mut Block, ya: f64, yb: f64, v: [f64; 3], g: f64, y0: f64, w: f64) {
+    let geometry = b.geometry;
+    let (ka, kb) = (geometry.bin(ya), geometry.bin(yb));
+    let at = |k: usize, up: bool| {
+        let plane = -0.5 * geometry.h + k as f64 * geometry.width();
+        let speed = (v[1] * v[1] - 2.0 * g * (plane - y0)).max(0.0).sqrt();
+        [v[0], if up { speed } else { -speed }, v[2]]
+    };
+    if ka < kb {
+        for k in ka + 1..=kb {
+            b.cross(k, 1.0, at(k, true), w);
+        }
+    } else {
+        for k in kb + 1..=ka {
+            b.cross(k, -1.0, at(k, false), w);
         }
     }
 }
@@ -687,5 +812,40 @@ impl Dsmc {
     /// as the saved one would have.
     pub fn restore(bytes: &[u8]) -> Result<Self, postcard::Error> {
         postcard::from_bytes(bytes)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use granseg_core::sampler::Geometry;
+
+    #[test]
+    fn roots_of_the_flight_equation() {
+        // t² − 3t + 2 = 0: roots 1 and 2; −t² + t = 0 from a wall: 1 (0 is not after now).
+        assert_eq!(first_root(1.0, -3.0, 2.0), 1.0);
+        assert_eq!(first_root(-1.0, 1.0, 0.0), 1.0);
+        assert_eq!(first_root(1.0, 0.0, 1.0), f64::INFINITY);
+        // Thrown up from y = 0 at v = 1 under g = 1 between walls at ±5: it turns at 0.5 and
+        // falls to −5 at t = 1 + √11; with the top at 0.3 it hits it first, at 1 − √0.4.
+        let (t, top) = wall_time(0.0, 1.0, 1.0, 5.0);
+        assert!(!top && (t - (1.0 + 11f64.sqrt())).abs() < 1e-14, "{t}");
+        let (t, top) = wall_time(0.0, 1.0, 1.0, 0.3);
+        assert!(top && (t - (1.0 - 0.4f64.sqrt())).abs() < 1e-14, "{t}");
+        // At the top wall moving out: now.
+        assert_eq!(wall_time(5.0, 0.1, 1.0, 5.0), (0.0, true));
+    }
+
+    #[test]
+    fn a_parabola_crosses_a_plane_twice_with_the_speed_it_has_there() {
+        // From y = 0.1 at v_y = 1 under g = 1 for t = 2: up to 0.6 and back to 0.1, through
+        // the plane at 0.5 (bins of 0.5 between ±5) upward and downward at |v_y| = √0.2: no
+        // net mass or energy, y-momentum 2√0.2 (the weight's doing), x-momentum none.
+        let mut b = Block::new(Geometry { h: 10.0, bins: 20 });
+        cross_parabola(&mut b, 0.1, [0.3, 1.0, 0.0], 1.0, 2.0, 1.0);
+        let plane = b.planes[11];
+        assert!(plane[0].abs() < 1e-15 && plane[1].abs() < 1e-15 && plane[3].abs() < 1e-15);
+        assert!((plane[2] - 2.0 * 0.2f64.sqrt()).abs() < 1e-14, "{plane:?}");
+        assert!(b.planes.iter().enumerate().all(|(k, p)| k == 11 || p == &[0.0; 4]));
     }
 }

@@ -419,6 +419,7 @@ fn execute(run: Run, observer: &dyn Observer) -> Result<Outcome, RunError> {
         dim: params.dim(),
         mu: params.mechanics.mu,
         bulk_exclusion: params.output.bulk_exclusion,
+        gravity: params.gravity,
     };
     let counter = AtomicU64::new(progress.counted);
     let mut driver = Driver {

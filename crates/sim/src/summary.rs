@@ -418,6 +418,7 @@ impl Finished<'_> {
             .into_iter()
             .chain(flatness_warnings(&checks))
             .chain(target_warning(&summary, params))
+            .chain(gravity_note(params))
             .collect();
         summary
     }
@@ -611,6 +612,19 @@ fn target_warning(summary: &Summary, params: &Parameters) -> Option<String> {
         params.sample,
         errors.join(", ")
     ))
+}
+
+/// Under gravity the measured Λ, the slope of ln(n0/n) against ln T, holds the pressure
+/// term too, which the theory's Λ does not (docs/theory/GRAVITY.md).
+fn gravity_note(params: &Parameters) -> Option<String> {
+    (params.gravity != 0.0 && params.t_ratio != 1.0).then(|| {
+        format!(
+            "with gravity (geometry.gravity = {}) lambda is the slope of ln(n0/n) against ln T, which holds the \
+             hydrostatic pressure's term -Lambda_p d ln p/dy beside the theory's -Lambda d ln T/dy: compare the \
+             profiles with `granseg theory gravity-profile` (docs/theory/GRAVITY.md)",
+            params.gravity
+        )
+    })
 }
 
 /// What brings a Case II bulk's heating and cooling together.

@@ -541,3 +541,60 @@ fn the_gas_does_not_feel_the_impurities() {
         assert_ne!(a.summary.chi, b.summary.chi, "case {case}: the impurities differ");
     }
 }
+
+/// The slope of ln(v) against y by least squares over the bins, and its standard error from
+/// the scatter of the residuals (bins taken as independent).
+fn log_slope(y: &[f64], v: &[f64]) -> (f64, f64) {
+    let n = y.len() as f64;
+    let ln: Vec<f64> = v.iter().map(|v| v.ln()).collect();
+    let (my, ml) = (y.iter().sum::<f64>() / n, ln.iter().sum::<f64>() / n);
+    let syy: f64 = y.iter().map(|y| (y - my).powi(2)).sum();
+    let slope = y.iter().zip(&ln).map(|(y, l)| (y - my) * (l - ml)).sum::<f64>() / syy;
+    let residual: f64 = y
+        .iter()
+        .zip(&ln)
+        .map(|(y, l)| (l - ml - slope * (y - my)).powi(2))
+        .sum::<f64>()
+        / (n - 2.0);
+    (slope, (residual / syy).sqrt())
+}
+
+#[test]
+#[ignore = "validation: ~30 s in release"]
+fn gravity_gives_the_barometric_profiles_of_an_elastic_isothermal_gas() {
+    // Elastic gas and impurity (μ = 2) between walls at T− under g = 0.1 along −y: the exact
+    // steady state is Maxwell–Boltzmann, n ∝ exp(−g y/T), n0 ∝ exp(−μ g y/T), T = 1, and
+    // P_yy + g ∫ρ dy uniform. The slopes of ln n and ln n0 within 5 of their least-squares
+    // errors (~2e-4 and ~5e-4 here; by hand, seed 3 and 200 sampled gave −0.09999 for −0.1
+    // and −0.1991 for −0.2, and after a warmup of 50 instead of 600 −0.191: the impurities
+    // take that long to settle); T within 1% of 1 in every bin (it scatters by ~0.3%); P_yy
+    // flat by the summary's test with the weight of the gas below added (it varies by 0.07%,
+    // P_yy itself by a factor 3.5).
+    let g = 0.1;
+    let p = params(&format!(
+        "engine = \"dsmc\"\ncase = \"none\"\nseed = 7\n[gas]\nalpha = 1.0\n[impurity]\nalpha0 = 1.0\nmu = 2.0\n\
+         omega = 1.0\n[geometry]\nh = 15.0\nt_ratio = 1.0\ngravity = {g}\n[run]\nparticles = 20000\nwarmup = 600\n\
+         sample = 400\nreplicas = 1\n[output]\nbins = 30\nbulk_exclusion = 0.0\n"
+    ));
+    let o = run(&p);
+    let bins = &o.analysis.profiles;
+    let y: Vec<f64> = bins.iter().map(|b| b.y).collect();
+    let n: Vec<f64> = bins.iter().map(|b| b.n).collect();
+    let n0: Vec<f64> = bins.iter().map(|b| b.n0).collect();
+    for (what, values, expected) in [("ln n", &n, -g), ("ln n0", &n0, -2.0 * g)] {
+        let (slope, err) = log_slope(&y, values);
+        assert!(
+            (slope - expected).abs() < 5.0 * err,
+            "{what}: slope {slope} ± {err}, expected {expected}"
+        );
+    }
+    for b in bins {
+        assert!(
+            (b.temperature - 1.0).abs() < 0.01,
+            "T = {} at y = {}",
+            b.temperature,
+            b.y
+        );
+    }
+    assert_eq!(json(&o)["pyy_flat"], serde_json::Value::Bool(true), "{}", json(&o));
+}

@@ -16,11 +16,13 @@
 //! - [`temperature_ratio`]: χ for Case I (3.3) and Case II (Grad; consistent with (3.4)).
 //! - [`diffusion`]: ν1*…ν7* (A4–A10), A, B, C, D (A11–A14) and D0*, DT*, D* (A1–A3, 3.2).
 //! - [`segregation`]: Λ (Lambda, Lrel) and the marginal curve Λ = 0.
+//! - [`gravity`]: the barodiffusion factor Λ_p and n0/n under a hydrostatic pressure.
 //! - [`profiles`]: the uniform-heat-flux (LTu) profiles T(y), n(y), n0/n, ξ²(y), U+ − U−.
 
 pub mod cooling;
 pub mod diffusion;
 mod error;
+pub mod gravity;
 mod mechanics;
 pub mod profiles;
 mod root;

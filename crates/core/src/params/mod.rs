@@ -128,6 +128,8 @@ pub struct Parameters {
     pub h: f64,
     /// T+/T− (T− = 1).
     pub t_ratio: f64,
+    /// Acceleration along −y in units of T−/(m λ) (`geometry.gravity`; 0 without gravity).
+    pub gravity: f64,
     pub walls: WallSpeeds,
     pub particles: usize,
     pub warmup: f64,
@@ -170,6 +172,28 @@ fn within(key: &str, v: f64, lo: f64, hi: f64) -> Result<f64, ParameterError> {
     }
 }
 
+/// `geometry.gravity`: at most 20/h in magnitude (an isothermal gas at T− then thins by e^−20
+/// from wall to wall), and DSMC's only (MD's flights are straight lines).
+fn gravity(g: Option<f64>, h: f64, engine: Engine) -> Result<f64, ParameterError> {
+    let Some(g) = g else { return Ok(0.0) };
+    let most = 20.0 / h;
+    if g.is_nan() || g.abs() > most {
+        return Err(bad(
+            "geometry.gravity",
+            g,
+            &format!("[-{most}, {most}] (20/h: an isothermal gas at T- thins by at most e^-20 from wall to wall)"),
+        ));
+    }
+    if g != 0.0 && engine == Engine::Md {
+        return Err(bad(
+            "geometry.gravity",
+            g,
+            "0 with engine = \"md\" (gravity is simulated by DSMC only, so far)",
+        ));
+    }
+    Ok(g)
+}
+
 fn count(key: &str, v: u64, lo: u64, hi: u64) -> Result<usize, ParameterError> {
     if (lo..=hi).contains(&v) {
         Ok(v as usize)
@@ -203,6 +227,7 @@ impl Parameters {
         let g = &config.geometry;
         let h = within("geometry.h", g.h, 1.0, 1e4)?;
         let t_ratio = within("geometry.t_ratio", g.t_ratio, 1e-2, 1e2)?;
+        let gravity = gravity(g.gravity, h, engine)?;
         let walls = wall_speeds(config, case, &mechanics, h, t_ratio)?;
         let particles = count("run.particles", config.run.particles, 100, 100_000_000)?;
         let warmup = within("run.warmup", config.run.warmup, 0.0, 1e7)?;
@@ -226,6 +251,7 @@ impl Parameters {
             mechanics,
             h,
             t_ratio,
+            gravity,
             walls,
             particles,
             warmup,
@@ -312,6 +338,7 @@ impl Parameters {
                 t_ratio: self.t_ratio,
                 u_plus,
                 u_minus,
+                gravity: (self.gravity != 0.0).then_some(self.gravity),
             },
             run: RunConfig {
                 particles: self.particles as u64,
@@ -471,6 +498,27 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn gravity_is_bounded_and_dsmc_only() {
+        let p = Parameters::new(&config(|c| c.geometry.gravity = Some(0.5))).unwrap();
+        assert_eq!(p.gravity, 0.5);
+        assert_eq!(p.resolved().geometry.gravity, Some(0.5));
+        assert_eq!(Parameters::new(&config(|_| {})).unwrap().gravity, 0.0);
+        let too_strong = Parameters::new(&config(|c| c.geometry.gravity = Some(2.0))).unwrap_err();
+        assert!(
+            too_strong.to_string().contains(
+                "geometry.gravity = 2 is outside the allowed range: [-1.3333333333333333, 1.3333333333333333]"
+            ),
+            "{too_strong}"
+        );
+        let md = Parameters::new(&config(|c| {
+            c.engine = "md".into();
+            c.geometry.gravity = Some(0.1);
+        }))
+        .unwrap_err();
+        assert!(md.to_string().contains("0 with engine = \"md\""), "{md}");
     }
 
     fn config(edit: impl FnOnce(&mut Config)) -> Config {
