@@ -232,7 +232,10 @@ fn hydrostatic_pressure<'py>(
     if !g.is_finite() {
         return Err(value_error(format!("g = {g} is outside the allowed range (-inf, inf)")));
     }
-    Ok(PyArray1::from_vec(py, granseg_theory::gravity::hydrostatic_pressure(y, t, g)))
+    Ok(PyArray1::from_vec(
+        py,
+        granseg_theory::gravity::hydrostatic_pressure(y, t, g),
+    ))
 }
 
 /// (n0/n)/(N0/N) = C T^−Λ p^−Λ_p over bins of equal width (docs/theory/GRAVITY.md eq. 6).
@@ -251,7 +254,9 @@ fn gravity_impurity_fraction<'py>(
     }
     for (name, values) in [("n", n), ("T", t), ("p", p)] {
         if let Some(bad) = values.iter().find(|v| !(**v > 0.0 && v.is_finite())) {
-            return Err(value_error(format!("{name} = {bad} is outside the allowed range (0, inf)")));
+            return Err(value_error(format!(
+                "{name} = {bad} is outside the allowed range (0, inf)"
+            )));
         }
     }
     let out = granseg_theory::gravity::impurity_fraction(n, t, p, lambda_, lambda_p);
