@@ -57,7 +57,7 @@ enum Command {
     Theory(theory_cmd::TheoryCommand),
     /// Run one simulation from a TOML input: profiles.csv and summary.json in --out.
     Run(run_cmd::RunArgs),
-    /// Reproduce the paper's Figs. 1-4: simulations (DSMC; MD too with --full) against the
+    /// Reproduce the paper's Figs. 1-4: simulations (DSMC, and MD at the paper's point, at 11 points with --full) against the
     /// theory, as SVG/PNG figures, CSV data and REPORT.md/REPORT.html. Default: --quick.
     Reproduce(reproduce::ReproduceArgs),
     /// Many runs from one sweep file, on all cores, resumable: points/<id>/ and results.csv.

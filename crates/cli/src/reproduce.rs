@@ -20,10 +20,12 @@ pub struct ReproduceArgs {
     /// Output folder: figures (SVG, PNG), CSV data, REPORT.md, REPORT.html, the sweep.
     #[arg(long, default_value = "reproduce")]
     pub out: PathBuf,
-    /// The paper's resolution with DSMC and MD (hours; resumable like any sweep).
+    /// Every point of the four figures by DSMC to a Λ error of 0.01, MD at 11 of them
+    /// (about 1.5 hours on 2 cores; resumable like any sweep).
     #[arg(long, conflicts_with = "quick")]
     pub full: bool,
-    /// DSMC only, fewer points and shorter runs: minutes on 2 cores (the default).
+    /// Fewer points and shorter runs, MD at the paper's point: minutes on 2 cores (the
+    /// default).
     #[arg(long)]
     pub quick: bool,
     /// Minimal sizes, for tests (with --full: the full plan's points in tiny runs).
