@@ -357,6 +357,7 @@ fn md(args: &MdBenchArgs) -> Result<()> {
                 mu: 1.0,
                 omega: 1.0,
                 impurity_alpha: None,
+                gravity: 0.0,
                 tc: 0.0,
                 cell_occupancy: args.cell_occupancy,
                 neighbourhood: args.neighbourhood.at(phi),

@@ -34,7 +34,7 @@ ranges (a value outside is an error naming the key, the value and the range):
               u_plus, u_minus   Case II wall speeds, [-1e3, 1e3], both or neither; default:
                            found by the bulk energy balance
               gravity      acceleration along -y (towards the T- wall) in units of
-                           T-/(m lambda), |g| <= 20/h; default 0; DSMC only
+                           T-/(m lambda), |g| <= 20/h; default 0
   [run]       particles    required: simulated gas particles per replica, [100, 1e8]
               warmup       required: collisions per gas particle before sampling, [0, 1e7]
               sample       required: collisions per gas particle while sampling, (0, 1e7]

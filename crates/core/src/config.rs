@@ -72,7 +72,7 @@ pub struct GeometryConfig {
     /// Bottom wall speed along x (Case II only; with `u_plus`).
     pub u_minus: Option<f64>,
     /// Gravity: the acceleration along −y (towards the bottom wall, at T−), in units of
-    /// T−/(m λ) with λ the mean free path of the mean density. Default 0. DSMC only.
+    /// T−/(m λ) with λ the mean free path of the mean density. Default 0.
     pub gravity: Option<f64>,
 }
 

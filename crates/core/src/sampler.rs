@@ -142,6 +142,43 @@ impl Block {
         }
     }
 
+    /// Every interior plane crossed by a flight under the acceleration g along −y, from ya
+    /// at velocity v to yb after time t (both inside the slab; yb as the engine computed it,
+    /// so that the next flight starts where this one ended), each plane counted with the
+    /// velocity there: on each side of the turning point at t = v_y/g the path is monotonic,
+    /// and v_y² = v_y(0)² − 2g(y_k − ya). A flight that turns crosses a plane twice.
+    pub fn cross_parabola(&mut self, ya: f64, yb: f64, v: [f64; 3], g: f64, t: f64, w: f64) {
+        let turn = v[1] / g;
+        if turn > 0.0 && turn < t {
+            let apex = ya + 0.5 * v[1] * turn;
+            self.cross_monotonic(ya, ya, apex, v, g, w);
+            self.cross_monotonic(ya, apex, yb, v, g, w);
+        } else {
+            self.cross_monotonic(ya, ya, yb, v, g, w);
+        }
+    }
+
+    /// The planes between `from` and `to` on a monotonic stretch of the parabola that left
+    /// `y0` (the start of `cross_parabola`'s flight) at velocity v.
+    fn cross_monotonic(&mut self, y0: f64, from: f64, to: f64, v: [f64; 3], g: f64, w: f64) {
+        let geometry = self.geometry;
+        let (ka, kb) = (geometry.bin(from), geometry.bin(to));
+        let at = |k: usize, up: bool| {
+            let plane = -0.5 * geometry.h + k as f64 * geometry.width();
+            let speed = (v[1] * v[1] - 2.0 * g * (plane - y0)).max(0.0).sqrt();
+            [v[0], if up { speed } else { -speed }, v[2]]
+        };
+        if ka < kb {
+            for k in ka + 1..=kb {
+                self.cross(k, 1.0, at(k, true), w);
+            }
+        } else {
+            for k in kb + 1..=ka {
+                self.cross(k, -1.0, at(k, false), w);
+            }
+        }
+    }
+
     /// A collision between gas particles at heights ya < yb (MD) carries momentum `dp_up` and
     /// energy `de_up` upward through every plane between them (the collisional transfer
     /// part of P_{iy} and q_y, weight w).
@@ -186,6 +223,19 @@ fn add_rows<const K: usize>(a: &mut [[f64; K]], b: &[[f64; K]]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_parabola_crosses_a_plane_twice_with_the_speed_it_has_there() {
+        // From y = 0.1 at v_y = 1 under g = 1 for t = 2: up to 0.6 and back to 0.1, through
+        // the plane at 0.5 (bins of 0.5 between ±5) upward and downward at |v_y| = √0.2: no
+        // net mass or energy, y-momentum 2√0.2 (the weight's doing), x-momentum none.
+        let mut b = Block::new(Geometry { h: 10.0, bins: 20 });
+        b.cross_parabola(0.1, 0.1, [0.3, 1.0, 0.0], 1.0, 2.0, 1.0);
+        let plane = b.planes[11];
+        assert!(plane[0].abs() < 1e-15 && plane[1].abs() < 1e-15 && plane[3].abs() < 1e-15);
+        assert!((plane[2] - 2.0 * 0.2f64.sqrt()).abs() < 1e-14, "{plane:?}");
+        assert!(b.planes.iter().enumerate().all(|(k, p)| k == 11 || p == &[0.0; 4]));
+    }
 
     #[test]
     fn bins_and_planes() {

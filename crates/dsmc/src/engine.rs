@@ -619,10 +619,10 @@ fn parabola<const SAMPLE: bool>(
     loop {
         let (hit, top) = wall_time(y, v[1], g, f.half);
         if hit >= t {
-            if let (true, Some(b)) = (SAMPLE, block.as_deref_mut()) {
-                cross_parabola(b, y, v, g, t, w);
-            }
             let end = (y + v[1] * t - 0.5 * g * t * t).clamp(-f.half, f.half);
+            if let (true, Some(b)) = (SAMPLE, block.as_deref_mut()) {
+                b.cross_parabola(y, end, v, g, t, w);
+            }
             v[1] -= g * t;
             return (end, v);
         }
@@ -634,7 +634,7 @@ fn parabola<const SAMPLE: bool>(
             (f.bottom.emit(mass, 1.0, f.dim, rng), -f.half)
         };
         if let (true, Some(b)) = (SAMPLE, block.as_deref_mut()) {
-            cross_parabola(b, y, v, g, hit, w);
+            b.cross_parabola(y, wall_y, v, g, hit, w);
             let (plane, sign) = if top { (b.geometry.bins, 1.0) } else { (0, -1.0) };
             b.cross(plane, sign, arriving, w);
             b.cross(plane, -sign, out, w);
@@ -678,41 +678,6 @@ fn first_root(a: f64, b: f64, c: f64) -> f64 {
         .into_iter()
         .filter(|t| *t > 0.0)
         .fold(f64::INFINITY, f64::min)
-}
-
-/// Every interior plane crossed by the parabola from (y, v) over time t (inside the slab),
-/// each with the velocity at the plane: on each side of the turning point at t = v_y/g the
-/// path is monotonic, and v_y² = v_y(0)² − 2g(y_k − y).
-fn cross_parabola(b: &mut Block, y: f64, v: [f64; 3], g: f64, t: f64, w: f64) {
-    let turn = v[1] / g;
-    let end = y + v[1] * t - 0.5 * g * t * t;
-    if turn > 0.0 && turn < t {
-        let apex = y + 0.5 * v[1] * turn;
-        cross_monotonic(b, y, apex, v, g, y, w);
-        cross_monotonic(b, apex, end, v, g, y, w);
-    } else {
-        cross_monotonic(b, y, end, v, g, y, w);
-    }
-}
-
-/// The planes between ya and yb on a monotonic stretch of the parabola through (y0, v).
-fn cross_monotonic(b: &mut Block, ya: f64, yb: f64, v: [f64; 3], g: f64, y0: f64, w: f64) {
-    let geometry = b.geometry;
-    let (ka, kb) = (geometry.bin(ya), geometry.bin(yb));
-    let at = |k: usize, up: bool| {
-        let plane = -0.5 * geometry.h + k as f64 * geometry.width();
-        let speed = (v[1] * v[1] - 2.0 * g * (plane - y0)).max(0.0).sqrt();
-        [v[0], if up { speed } else { -speed }, v[2]]
-    };
-    if ka < kb {
-        for k in ka + 1..=kb {
-            b.cross(k, 1.0, at(k, true), w);
-        }
-    } else {
-        for k in kb + 1..=ka {
-            b.cross(k, -1.0, at(k, false), w);
-        }
-    }
 }
 
 /// The initial state: the theory's uniform-heat-flux profile (uniform T = 1 if T+ = T−).
@@ -818,7 +783,6 @@ impl Dsmc {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use granseg_core::sampler::Geometry;
 
     #[test]
     fn roots_of_the_flight_equation() {
@@ -834,18 +798,5 @@ mod tests {
         assert!(top && (t - (1.0 - 0.4f64.sqrt())).abs() < 1e-14, "{t}");
         // At the top wall moving out: now.
         assert_eq!(wall_time(5.0, 0.1, 1.0, 5.0), (0.0, true));
-    }
-
-    #[test]
-    fn a_parabola_crosses_a_plane_twice_with_the_speed_it_has_there() {
-        // From y = 0.1 at v_y = 1 under g = 1 for t = 2: up to 0.6 and back to 0.1, through
-        // the plane at 0.5 (bins of 0.5 between ±5) upward and downward at |v_y| = √0.2: no
-        // net mass or energy, y-momentum 2√0.2 (the weight's doing), x-momentum none.
-        let mut b = Block::new(Geometry { h: 10.0, bins: 20 });
-        cross_parabola(&mut b, 0.1, [0.3, 1.0, 0.0], 1.0, 2.0, 1.0);
-        let plane = b.planes[11];
-        assert!(plane[0].abs() < 1e-15 && plane[1].abs() < 1e-15 && plane[3].abs() < 1e-15);
-        assert!((plane[2] - 2.0 * 0.2f64.sqrt()).abs() < 1e-14, "{plane:?}");
-        assert!(b.planes.iter().enumerate().all(|(k, p)| k == 11 || p == &[0.0; 4]));
     }
 }

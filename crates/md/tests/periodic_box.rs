@@ -44,6 +44,7 @@ fn periodic_in(
         mu: 1.0,
         omega: 1.0,
         impurity_alpha: None,
+        gravity: 0.0,
         tc: 0.0,
         cell_occupancy,
         neighbourhood,

@@ -598,3 +598,86 @@ fn gravity_gives_the_barometric_profiles_of_an_elastic_isothermal_gas() {
     }
     assert_eq!(json(&o)["pyy_flat"], serde_json::Value::Bool(true), "{}", json(&o));
 }
+
+#[test]
+#[ignore = "validation: ~30 s in release"]
+fn md_gravity_gives_the_barometric_profiles_of_a_dense_elastic_gas() {
+    // The DSMC test's state by MD (φ = 0.0071, 10% impurities of the gas's size, μ = 2; the
+    // impurities pass through each other), where the finite density bends the barometric
+    // law: in equilibrium ln n_a + βμ_a^ex + m_a g y/T is uniform for each kind, and at
+    // second-virial order βμ^ex = 2 B₂ (n + n0) for the gas, 2 B₂ n for an impurity (σ_ab = σ),
+    // with 2 B₂ n = 8φ in d = 3. So d ln n/dy = −g − 8φ̄ dν/dy with ν = n + x n0 (x = N0/N,
+    // densities over their means), and d ln n0/dy = −μ g − 8φ̄ dn/dy, the slopes of ν and n
+    // measured; the third virial term is ~3% of the correction.
+    //
+    // Errors from four seeds: the impurities' slope is their slowest mode (diffusion across
+    // the slab, ~h² collisions per particle), so within one run the bins' scatter understates
+    // it ~6 times (least-squares errors ~0.0013, seeds 1-4 spread by 0.008); the gas's
+    // follows the pressure and the seeds agree with its least-squares errors (~0.0008). Each
+    // mean within 5 standard errors of the mean (t with 3 degrees of freedom: 1.5% two-sided)
+    // of its expected slope; the gas's finite-density correction (~6% of its slope, ~12 of
+    // those errors) seen: the ideal law is more than 5 errors off. T within 1% of 1 in every
+    // bin of the seeds' mean, and P_yy flat with the gas's weight below in every seed.
+    let (g, phi, x) = (0.1, 0.0071, 0.1);
+    let input = |seed: u64| {
+        let mut p = params(&format!(
+            "engine = \"md\"\ncase = \"none\"\nseed = {seed}\n[gas]\nalpha = 1.0\n[impurity]\nalpha0 = 1.0\n\
+             mu = 2.0\nomega = 1.0\n[geometry]\nh = 15.0\nt_ratio = 1.0\ngravity = {g}\n[run]\nparticles = 4000\n\
+             warmup = 300\nsample = 900\nreplicas = 1\n[md]\nphi = {phi}\nimpurities = 400\n[output]\nbins = 30\n\
+             bulk_exclusion = 0.0\n"
+        ));
+        p.engine = granseg_core::Engine::Md;
+        p
+    };
+    let outcomes: Vec<Outcome> = std::thread::scope(|scope| {
+        let halves: Vec<_> = [[1, 3], [2, 4]]
+            .map(|seeds| scope.spawn(move || seeds.map(|s| run(&input(s)))))
+            .into_iter()
+            .collect();
+        halves.into_iter().flat_map(|h| h.join().expect("runs")).collect()
+    });
+    // (slope, expected) of ln n and ln n0 in each run.
+    let slopes: Vec<[(f64, f64); 2]> = outcomes
+        .iter()
+        .map(|o| {
+            let bins = &o.analysis.profiles;
+            let y: Vec<f64> = bins.iter().map(|b| b.y).collect();
+            let n: Vec<f64> = bins.iter().map(|b| b.n).collect();
+            let n0: Vec<f64> = bins.iter().map(|b| b.n0).collect();
+            let all: Vec<f64> = bins.iter().map(|b| b.n + x * b.n0).collect();
+            let density_slope = |v: &[f64]| granseg_core::analysis::fit_line(&y, v).0;
+            [
+                (log_slope(&y, &n).0, -g - 8.0 * phi * density_slope(&all)),
+                (log_slope(&y, &n0).0, -2.0 * g - 8.0 * phi * density_slope(&n)),
+            ]
+        })
+        .collect();
+    let mean_and_error = |v: Vec<f64>| {
+        let k = v.len() as f64;
+        let mean = v.iter().sum::<f64>() / k;
+        let var = v.iter().map(|a| (a - mean).powi(2)).sum::<f64>() / (k - 1.0);
+        (mean, (var / k).sqrt())
+    };
+    for (kind, what, ideal) in [(0, "ln n", -g), (1, "ln n0", -2.0 * g)] {
+        let (slope, err) = mean_and_error(slopes.iter().map(|s| s[kind].0).collect());
+        let (expected, _) = mean_and_error(slopes.iter().map(|s| s[kind].1).collect());
+        assert!(
+            (slope - expected).abs() < 5.0 * err,
+            "{what}: slope {slope} ± {err} over the seeds, expected {expected} (ideal {ideal})"
+        );
+        if kind == 0 {
+            assert!(
+                (slope - ideal).abs() > 5.0 * err,
+                "{what}: slope {slope} ± {err}: the finite density's correction is not seen"
+            );
+        }
+    }
+    let bins = outcomes[0].analysis.profiles.len();
+    for b in 0..bins {
+        let t = outcomes.iter().map(|o| o.analysis.profiles[b].temperature).sum::<f64>() / outcomes.len() as f64;
+        assert!((t - 1.0).abs() < 0.01, "T = {t} in bin {b}");
+    }
+    for o in &outcomes {
+        assert_eq!(json(o)["pyy_flat"], serde_json::Value::Bool(true), "{}", json(o));
+    }
+}

@@ -173,8 +173,8 @@ fn within(key: &str, v: f64, lo: f64, hi: f64) -> Result<f64, ParameterError> {
 }
 
 /// `geometry.gravity`: at most 20/h in magnitude (an isothermal gas at T− then thins by e^−20
-/// from wall to wall), and DSMC's only (MD's flights are straight lines).
-fn gravity(g: Option<f64>, h: f64, engine: Engine) -> Result<f64, ParameterError> {
+/// from wall to wall).
+fn gravity(g: Option<f64>, h: f64) -> Result<f64, ParameterError> {
     let Some(g) = g else { return Ok(0.0) };
     let most = 20.0 / h;
     if g.is_nan() || g.abs() > most {
@@ -182,13 +182,6 @@ fn gravity(g: Option<f64>, h: f64, engine: Engine) -> Result<f64, ParameterError
             "geometry.gravity",
             g,
             &format!("[-{most}, {most}] (20/h: an isothermal gas at T- thins by at most e^-20 from wall to wall)"),
-        ));
-    }
-    if g != 0.0 && engine == Engine::Md {
-        return Err(bad(
-            "geometry.gravity",
-            g,
-            "0 with engine = \"md\" (gravity is simulated by DSMC only, so far)",
         ));
     }
     Ok(g)
@@ -227,7 +220,7 @@ impl Parameters {
         let g = &config.geometry;
         let h = within("geometry.h", g.h, 1.0, 1e4)?;
         let t_ratio = within("geometry.t_ratio", g.t_ratio, 1e-2, 1e2)?;
-        let gravity = gravity(g.gravity, h, engine)?;
+        let gravity = gravity(g.gravity, h)?;
         let walls = wall_speeds(config, case, &mechanics, h, t_ratio)?;
         let particles = count("run.particles", config.run.particles, 100, 100_000_000)?;
         let warmup = within("run.warmup", config.run.warmup, 0.0, 1e7)?;
@@ -501,7 +494,7 @@ mod tests {
     }
 
     #[test]
-    fn gravity_is_bounded_and_dsmc_only() {
+    fn gravity_is_bounded_in_both_engines() {
         let p = Parameters::new(&config(|c| c.geometry.gravity = Some(0.5))).unwrap();
         assert_eq!(p.gravity, 0.5);
         assert_eq!(p.resolved().geometry.gravity, Some(0.5));
@@ -517,8 +510,8 @@ mod tests {
             c.engine = "md".into();
             c.geometry.gravity = Some(0.1);
         }))
-        .unwrap_err();
-        assert!(md.to_string().contains("0 with engine = \"md\""), "{md}");
+        .unwrap();
+        assert_eq!(md.gravity, 0.1);
     }
 
     fn config(edit: impl FnOnce(&mut Config)) -> Config {

@@ -263,7 +263,11 @@ impl Md {
         let dt = self.now - pj.t;
         let mut over = true;
         for k in 0..3 {
-            let d = self.nearest_image(pj.r[k] + pj.v[k] * dt - centre[k], k);
+            let mut x = pj.r[k] + pj.v[k] * dt;
+            if k == 1 && self.gravity() != 0.0 {
+                x -= self.fallen(dt);
+            }
+            let d = self.nearest_image(x - centre[k], k);
             over &= d.abs() < reach[k];
         }
         over
@@ -457,6 +461,14 @@ impl Md {
         let origin = [0.0, -0.5 * self.length[1], 0.0];
         let mut entered = self.plan[i].at;
         for k in 0..self.dims() {
+            if k == 1 && self.gravity() != 0.0 {
+                let (t, up, cell) = self.next_entry_falling(i, just);
+                entered[1] = cell;
+                let earlier = t < best;
+                best = select(earlier, t, best);
+                event = select(earlier, Event::Cross { axis: 1, up }, event);
+                continue;
+            }
             let up = v[k] > 0.0;
             let face = r[k] - origin[k] + select(up, cubes.reach, -cubes.reach);
             let u = face * cubes.inv_width[k];
@@ -477,5 +489,46 @@ impl Md {
         }
         self.plan[i].at = entered;
         (best, event)
+    }
+
+    /// `next_entry` along y under gravity: the cube's top face rising into the cell above
+    /// or its bottom face falling into the cell below, whichever the parabola reaches first
+    /// (a flight that turns enters below after rising); its time, direction and the entered
+    /// cell's coordinate. A side without a cell (a wall) is open. After an entry along y
+    /// (`just`) the face that entered lies on a boundary: the next one is counted from it.
+    #[inline(never)]
+    fn next_entry_falling(&self, i: usize, just: Option<usize>) -> (f64, bool, u16) {
+        let cubes = self.cubes();
+        let (w, n) = (cubes.width[1], cubes.cells[1] as f64);
+        let centre = self.p[i].r[1] + 0.5 * self.length[1];
+        let top = (centre + cubes.reach) * cubes.inv_width[1];
+        let bottom = (centre - cubes.reach) * cubes.inv_width[1];
+        let entered_up = match (just, self.plan[i].event) {
+            (Some(1), Event::Cross { up, .. }) => Some(up),
+            _ => None,
+        };
+        let above = if entered_up == Some(true) {
+            nearest(top) + 1.0
+        } else {
+            floor(top) + 1.0
+        };
+        let below = if entered_up == Some(false) {
+            nearest(bottom) - 1.0
+        } else {
+            floor(bottom)
+        };
+        let hi = if above < n {
+            above * w - cubes.reach
+        } else {
+            f64::INFINITY
+        };
+        let lo = if below >= 1.0 {
+            below * w + cubes.reach
+        } else {
+            f64::NEG_INFINITY
+        };
+        let (t, up) = super::fall::exit_time(centre, self.p[i].v[1], self.gravity(), lo, hi);
+        let cell = if up { above } else { below - 1.0 };
+        (self.now + t, up, cell.clamp(0.0, n - 1.0) as u16)
     }
 }

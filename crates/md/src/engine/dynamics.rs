@@ -8,15 +8,21 @@ use granseg_core::random::{normal, uniform};
 use granseg_core::Block;
 
 impl Md {
-    /// Bring particle i to `now`, counting its plane crossings in the block (gas only).
+    /// Bring particle i to `now` (on its parabola under gravity), counting its plane
+    /// crossings in the block (gas only).
     pub(super) fn sync<F: Finder>(&mut self, i: usize, block: &mut Option<&mut Block>) {
         let dt = self.now - self.p[i].t;
         if dt == 0.0 {
             return;
         }
-        let old = self.p[i].r[1];
-        for k in 0..3 {
-            self.p[i].r[k] += self.p[i].v[k] * dt;
+        let (old, v) = (self.p[i].r[1], self.p[i].v);
+        for (r, vk) in self.p[i].r.iter_mut().zip(v) {
+            *r += vk * dt;
+        }
+        let g = self.gravity();
+        if g != 0.0 {
+            self.p[i].r[1] -= self.fallen(dt);
+            self.p[i].v[1] -= g * dt;
         }
         if F::WRAPS {
             self.wrap_into_box(i);
@@ -25,7 +31,13 @@ impl Md {
         if self.p[i].kind == 0 {
             if let Some(b) = block.as_deref_mut() {
                 let lam = self.setup.mean_free_path;
-                b.cross_between(old / lam, self.p[i].r[1] / lam, self.p[i].v, self.weight());
+                let (ya, yb, w) = (old / lam, self.p[i].r[1] / lam, self.weight());
+                if g == 0.0 {
+                    b.cross_between(ya, yb, v, w);
+                } else {
+                    // In the sampler's units: lengths and times in λ̄, g in T−/(m λ̄).
+                    b.cross_parabola(ya, yb, v, g * lam, dt / lam, w);
+                }
             }
         }
     }
@@ -113,8 +125,10 @@ impl Md {
     }
 
     pub(super) fn wall(&mut self, i: usize, top: bool, block: &mut Option<&mut Block>) {
-        let Boundary::Walls { bottom, top: upper } = self.setup.boundary else {
-            return;
+        let (bottom, upper) = match self.setup.boundary {
+            Boundary::Walls { bottom, top } => (bottom, top),
+            Boundary::Specular => return self.reflect(i, top, block),
+            Boundary::Periodic => return,
         };
         let wall = if top { upper } else { bottom };
         let kind = self.p[i].kind as usize;
@@ -141,6 +155,26 @@ impl Md {
                 let sign = if top { 1.0 } else { -1.0 };
                 b.cross(plane, sign, old, w);
                 b.cross(plane, -sign, v, w);
+            }
+        }
+    }
+
+    /// A specular wall: v_y reversed, the particle put on the wall (its flight ended there up
+    /// to round-off); the gas's crossings of the wall plane counted as at a thermal wall.
+    fn reflect(&mut self, i: usize, top: bool, block: &mut Option<&mut Block>) {
+        let kind = self.p[i].kind as usize;
+        let old = self.p[i].v;
+        let half = 0.5 * self.length[1] - self.kinds[kind].radius;
+        self.p[i].r[1] = if top { half } else { -half };
+        self.p[i].v[1] = -old[1];
+        self.count[i] = self.count[i].wrapping_add(1);
+        if kind == 0 {
+            if let Some(b) = block.as_deref_mut() {
+                let w = self.weight();
+                let plane = if top { b.geometry.bins } else { 0 };
+                let sign = if top { 1.0 } else { -1.0 };
+                b.cross(plane, sign, old, w);
+                b.cross(plane, -sign, self.p[i].v, w);
             }
         }
     }
@@ -192,7 +226,7 @@ impl Md {
     pub fn wall_speeds(&self) -> (f64, f64) {
         match self.setup.boundary {
             Boundary::Walls { bottom, top } => (top.speed, bottom.speed),
-            Boundary::Periodic => (0.0, 0.0),
+            Boundary::Specular | Boundary::Periodic => (0.0, 0.0),
         }
     }
 }

@@ -3,7 +3,7 @@
 
 use super::cubes::Cubes;
 use super::lists::CellLists;
-use super::{dot, prefetch, Boundary, Candidate, Event, Hood, Md, Particle, NONE};
+use super::{dot, prefetch, Candidate, Event, Hood, Md, Particle, NONE};
 use granseg_core::Block;
 
 /// What the event loop needs of a neighbourhood; implemented by its state's type, so that the
@@ -76,7 +76,13 @@ impl Md {
     pub(super) fn position_at(&self, i: usize, time: f64) -> [f64; 3] {
         let dt = time - self.p[i].t;
         let (r, v) = (self.p[i].r, self.p[i].v);
-        [r[0] + v[0] * dt, r[1] + v[1] * dt, r[2] + v[2] * dt]
+        [r[0] + v[0] * dt, r[1] + v[1] * dt - self.fallen(dt), r[2] + v[2] * dt]
+    }
+
+    #[inline]
+    pub(super) fn velocity_at(&self, i: usize, time: f64) -> [f64; 3] {
+        let v = self.p[i].v;
+        [v[0], v[1] - self.gravity() * (time - self.p[i].t), v[2]]
     }
 
     /// The earliest collision of i (at `now`) with one of `candidates`: (time, partner,
@@ -102,8 +108,21 @@ impl Md {
     ///
     /// With cubes (`F::WRAPS`) the candidates carry no image code: the minimum image is taken
     /// per candidate (positions stay in the box, so one period at most).
+    ///
+    /// Compiled twice, with and without gravity (`FALL`), so that straight flights pay
+    /// nothing for the parabolas.
     #[inline(always)]
-    pub(super) fn for_each_contact<F: Finder>(
+    pub(super) fn for_each_contact<F: Finder>(&self, i: usize, candidates: &mut [Candidate], f: impl FnMut(u32, f64)) {
+        if self.gravity() == 0.0 {
+            self.contacts::<F, false>(i, candidates, f);
+        } else {
+            self.contacts::<F, true>(i, candidates, f);
+        }
+    }
+
+    /// `for_each_contact` with (`FALL`) or without gravity.
+    #[inline(always)]
+    fn contacts<F: Finder, const FALL: bool>(
         &self,
         i: usize,
         candidates: &mut [Candidate],
@@ -111,7 +130,7 @@ impl Md {
     ) {
         let pi = self.p[i];
         let contact = self.contact[pi.kind as usize];
-        let relative = |c: Candidate| self.relative::<F>(&pi, contact, c);
+        let relative = |c: Candidate| self.relative::<F, FALL>(&pi, contact, c);
         let mut kept = 0;
         for k in 0..candidates.len() {
             let c = candidates[k];
@@ -130,9 +149,10 @@ impl Md {
 
     /// Separation r_i − r_j at `now` (minimum image: by the candidate's image code, or with
     /// cubes per candidate), relative velocity and contact distance (negative for kinds that
-    /// pass through each other) of i (`pi`, at `now`) and candidate `c`.
+    /// pass through each other) of i (`pi`, at `now`) and candidate `c`; `FALL`: j's flight
+    /// is a parabola.
     #[inline(always)]
-    pub(super) fn relative<F: Finder>(
+    pub(super) fn relative<F: Finder, const FALL: bool>(
         &self,
         pi: &Particle,
         contact: [f64; 2],
@@ -146,9 +166,19 @@ impl Md {
         };
         let pj = &self.p[c.j as usize];
         let dt = self.now - pj.t;
+        // j at `now`, on its parabola along y under gravity.
+        let (fallen, vj) = if FALL {
+            (
+                [0.0, self.fallen(dt), 0.0],
+                [pj.v[0], pj.v[1] - self.gravity() * dt, pj.v[2]],
+            )
+        } else {
+            ([0.0; 3], pj.v)
+        };
         // Written out: `[0, 1, 2].map(..)` here compiled to a call (callgrind: `try_map`).
         let dr = |k: usize| {
-            let d = pi.r[k] + shift[k] - (pj.r[k] + pj.v[k] * dt);
+            let straight = pj.r[k] + pj.v[k] * dt;
+            let d = pi.r[k] + shift[k] - if FALL { straight - fallen[k] } else { straight };
             if F::WRAPS {
                 self.nearest_image(d, k)
             } else {
@@ -156,7 +186,7 @@ impl Md {
             }
         };
         let dr = [dr(0), dr(1), dr(2)];
-        let dv = [pi.v[0] - pj.v[0], pi.v[1] - pj.v[1], pi.v[2] - pj.v[2]];
+        let dv = [pi.v[0] - vj[0], pi.v[1] - vj[1], pi.v[2] - vj[2]];
         (dr, dv, contact[pj.kind as usize])
     }
 
@@ -214,11 +244,19 @@ impl Md {
         let mut event = select(valid, Event::Collision, Event::None);
         (best, event) = F::next_move(self, i, just, (best, event));
         let (r, v) = (self.p[i].r, self.p[i].v);
-        if let Boundary::Walls { .. } = self.setup.boundary {
+        if self.walled() {
             let half = 0.5 * self.length[1] - self.kinds[self.p[i].kind as usize].radius;
-            let top = v[1] > 0.0;
-            let edge = select(top, half, -half);
-            let t = select(v[1] != 0.0, self.now + ((edge - r[1]) / v[1]).max(0.0), f64::INFINITY);
+            let (t, top) = if self.gravity() == 0.0 {
+                let top = v[1] > 0.0;
+                let edge = select(top, half, -half);
+                (
+                    select(v[1] != 0.0, self.now + ((edge - r[1]) / v[1]).max(0.0), f64::INFINITY),
+                    top,
+                )
+            } else {
+                let (t, top) = super::fall::exit_time(r[1], v[1], self.gravity(), -half, half);
+                (self.now + t, top)
+            };
             let first = t <= best;
             best = select(first, t, best);
             event = select(first, Event::Wall { top }, event);

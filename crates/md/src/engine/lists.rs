@@ -357,9 +357,20 @@ impl Md {
         let origin = [0.0, -0.5 * self.length[1], 0.0];
         // The signs of the velocity components are random: selects, not branches.
         for k in 0..self.dims() {
-            let up = v[k] > 0.0;
-            let edge = origin[k] + (cc[k] + usize::from(up)) as f64 * self.width[k];
-            let t = select(v[k] != 0.0, self.now + ((edge - r[k]) / v[k]).max(0.0), f64::INFINITY);
+            let (t, up) = if k == 1 && self.gravity() != 0.0 {
+                // On the parabola: out through the top, or (turning) through the bottom.
+                let lo = origin[1] + cc[1] as f64 * self.width[1];
+                let hi = origin[1] + (cc[1] + 1) as f64 * self.width[1];
+                let (t, up) = super::fall::exit_time(r[1], v[1], self.gravity(), lo, hi);
+                (self.now + t, up)
+            } else {
+                let up = v[k] > 0.0;
+                let edge = origin[k] + (cc[k] + usize::from(up)) as f64 * self.width[k];
+                (
+                    select(v[k] != 0.0, self.now + ((edge - r[k]) / v[k]).max(0.0), f64::INFINITY),
+                    up,
+                )
+            };
             let earlier = t < best;
             best = select(earlier, t, best);
             event = select(earlier, Event::Cross { axis: k as u8, up }, event);

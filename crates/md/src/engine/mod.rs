@@ -17,6 +17,7 @@
 //!   the event loop is compiled once for each (`events::Finder`).
 //! - `events`: contact times, each particle's next event, the event loop.
 //! - `dynamics`: flights, pair collisions with the TC model, thermal walls, Case I kicks.
+//! - `fall`: flights under gravity (parabolas along y) and when they leave an interval.
 //! - `observe`: samples of the moments, snapshots, counters and the tests' checks.
 //! - `replica`: the engine as a replica of a run (`granseg_core::Replica`).
 //!
@@ -40,6 +41,7 @@ use std::fmt;
 mod cubes;
 mod dynamics;
 mod events;
+mod fall;
 mod lists;
 mod observe;
 mod replica;
@@ -66,6 +68,9 @@ pub struct Wall {
 pub enum Boundary {
     /// Thermal walls at y = −h/2 (bottom) and +h/2 (top).
     Walls { bottom: Wall, top: Wall },
+    /// Elastic specular walls at y = ±h/2 (v_y reversed, nothing else changed): a closed box
+    /// that conserves energy.
+    Specular,
     /// Periodic along y as well.
     Periodic,
 }
@@ -134,6 +139,8 @@ pub struct MdSetup {
     pub omega: f64,
     /// Restitution of impurity–impurity collisions; None: they pass through each other.
     pub impurity_alpha: Option<f64>,
+    /// Acceleration along −y in σ units, T−/(m σ) (0: none); needs walls along y.
+    pub gravity: f64,
     /// TC model: a collision within `tc` of either particle's previous one is elastic.
     pub tc: f64,
     /// Target mean number of particles per cell of the cell lists (cubes: times

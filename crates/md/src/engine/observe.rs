@@ -9,10 +9,11 @@ impl Md {
         let lam = self.setup.mean_free_path;
         for i in 0..self.p.len() {
             let y = self.position_at(i, self.now)[1] / lam;
+            let v = self.velocity_at(i, self.now);
             if self.p[i].kind == 0 {
-                block.add_gas(y, self.p[i].v);
+                block.add_gas(y, v);
             } else {
-                block.add_impurity(y, self.p[i].v);
+                block.add_impurity(y, v);
             }
         }
         block.gas_particle_snapshots += self.setup.gas as f64;
@@ -49,9 +50,9 @@ impl Md {
         self.virial
     }
 
-    /// Velocities of all particles (gas first, then impurities).
+    /// Velocities of all particles at the current time (gas first, then impurities).
     pub fn velocities(&self) -> Vec<[f64; 3]> {
-        self.p.iter().map(|p| p.v).collect()
+        (0..self.p.len()).map(|i| self.velocity_at(i, self.now)).collect()
     }
 
     /// Positions of all particles at the current time.
@@ -65,12 +66,13 @@ impl Md {
         let particles = self
             .positions()
             .into_iter()
+            .zip(self.velocities())
             .zip(&self.p)
-            .map(|(r, p)| granseg_core::SnapshotParticle {
+            .map(|((r, v), p)| granseg_core::SnapshotParticle {
                 kind: p.kind,
                 radius: self.kinds[p.kind as usize].radius,
                 r,
-                v: p.v,
+                v,
             })
             .collect();
         granseg_core::Snapshot {
@@ -81,18 +83,28 @@ impl Md {
         }
     }
 
-    /// Kinetic energy and momentum of all particles.
+    /// Kinetic energy and momentum of all particles, now.
     pub fn energy_momentum(&self) -> (f64, [f64; 3]) {
         let mut e = 0.0;
         let mut momentum = [0.0; 3];
-        for particle in &self.p {
+        for (particle, v) in self.p.iter().zip(self.velocities()) {
             let m = self.kinds[particle.kind as usize].mass;
-            e += 0.5 * m * dot(particle.v, particle.v);
-            for (pk, vk) in momentum.iter_mut().zip(particle.v) {
+            e += 0.5 * m * dot(v, v);
+            for (pk, vk) in momentum.iter_mut().zip(v) {
                 *pk += m * vk;
             }
         }
         (e, momentum)
+    }
+
+    /// Potential energy in the gravity field, Σ m g y now (0 without gravity).
+    pub fn potential_energy(&self) -> f64 {
+        let g = self.gravity();
+        self.p
+            .iter()
+            .zip(self.positions())
+            .map(|(particle, r)| self.kinds[particle.kind as usize].mass * g * r[1])
+            .sum()
     }
 
     /// The smallest gap |r_ij| − σ_ij over all colliding pairs (negative: an overlap).

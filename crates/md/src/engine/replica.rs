@@ -35,6 +35,8 @@ impl Md {
             mu: m.mu,
             omega: m.omega,
             impurity_alpha: md.impurity_alpha,
+            // From T−/(m λ̄) to T−/(m σ).
+            gravity: params.gravity / lambda,
             tc: md.tc * tau,
             cell_occupancy: md.cell_occupancy,
             neighbourhood: Neighbourhood::for_phi(md.phi),

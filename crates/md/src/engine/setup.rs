@@ -21,6 +21,8 @@ pub enum MdError {
         /// Whether the impurity's diameter (ω > 1) sets the cells' width, not the gas's.
         by_impurity: bool,
     },
+    /// Gravity in a box periodic along y (it would accelerate the gas without end).
+    GravityWithoutWalls { gravity: f64 },
 }
 
 impl fmt::Display for MdError {
@@ -46,6 +48,10 @@ impl fmt::Display for MdError {
                     ""
                 }
             ),
+            MdError::GravityWithoutWalls { gravity } => write!(
+                f,
+                "gravity = {gravity} needs walls along y: a box periodic along y has none to hold the gas"
+            ),
         }
     }
 }
@@ -56,6 +62,9 @@ impl Md {
     /// Place the particles at random without overlap, Maxwellian velocities at T = 1 (or the
     /// mean wall temperature for slabs), and predict every event.
     pub fn new(setup: MdSetup) -> Result<Self, MdError> {
+        if setup.gravity != 0.0 && setup.boundary == Boundary::Periodic {
+            return Err(MdError::GravityWithoutWalls { gravity: setup.gravity });
+        }
         let d = setup.dim.get() as usize;
         let volume = setup.gas as f64 * setup.dim.unit_volume() / setup.phi;
         let length = box_lengths(&setup, volume);
@@ -132,6 +141,12 @@ impl Md {
         Ok(md)
     }
 
+    /// Whether walls bound the box along y.
+    #[inline]
+    pub(super) fn walled(&self) -> bool {
+        self.setup.boundary != Boundary::Periodic
+    }
+
     #[inline]
     pub(super) fn dims(&self) -> usize {
         self.setup.dim.get() as usize
@@ -166,7 +181,7 @@ impl Md {
                 };
                 bottom.speed + (top.speed - bottom.speed) * share
             }
-            Boundary::Periodic => 0.0,
+            Boundary::Specular | Boundary::Periodic => 0.0,
         }
     }
 
@@ -179,13 +194,44 @@ impl Md {
                 (0.5 * (a + b) + (b - a) * y / self.length[1]).powf(2.0 / 3.0)
             }
             Boundary::Walls { bottom, .. } => bottom.temperature,
-            Boundary::Periodic => 1.0,
+            Boundary::Specular | Boundary::Periodic => 1.0,
+        }
+    }
+
+    /// A height for a particle of mass `mass` in the starting profile: density ∝ 1/T(y) (√T
+    /// uniform between the wall values) or uniform, and under gravity times the hydrostatic
+    /// factor exp(−m g ∫dy/T) of the starting T(y), by rejection (taking ~m g h/T− draws).
+    pub(super) fn start_height(&mut self, mass: f64) -> f64 {
+        let g = self.gravity();
+        let lowest = if g > 0.0 { -0.5 } else { 0.5 } * self.length[1];
+        loop {
+            let y = self.height_without_gravity();
+            if g == 0.0 {
+                return y;
+            }
+            let exponent = -mass * g * (self.start_integral(y) - self.start_integral(lowest));
+            if uniform(&mut self.rng) < exponent.exp() {
+                return y;
+            }
+        }
+    }
+
+    /// ∫dy/T(y) of the starting temperature (up to a constant): with T^{3/2} = s(y) linear,
+    /// 3 s^{1/3} / s′.
+    fn start_integral(&self, y: f64) -> f64 {
+        match self.setup.boundary {
+            Boundary::Walls { bottom, top } if bottom.temperature != top.temperature => {
+                let (a, b) = (bottom.temperature.powf(1.5), top.temperature.powf(1.5));
+                let s = 0.5 * (a + b) + (b - a) * y / self.length[1];
+                3.0 * s.cbrt() * self.length[1] / (b - a)
+            }
+            _ => y / self.start_temperature(y),
         }
     }
 
     /// A height with density ∝ 1/T(y) for the starting profile (√T uniform between the wall
     /// values), or uniform.
-    pub(super) fn start_height(&mut self) -> f64 {
+    fn height_without_gravity(&mut self) -> f64 {
         let u = uniform(&mut self.rng);
         match self.setup.boundary {
             Boundary::Walls { bottom, top } if bottom.temperature != top.temperature => {
@@ -212,8 +258,8 @@ impl Md {
                 for (k, rk) in r.iter_mut().enumerate().take(d) {
                     *rk = uniform(&mut self.rng) * self.length[k];
                 }
-                r[1] = self.start_height();
-                if let Boundary::Walls { .. } = self.setup.boundary {
+                r[1] = self.start_height(self.kinds[kind as usize].mass);
+                if self.walled() {
                     let half = 0.5 * self.length[1] - radius;
                     if r[1].abs() >= half {
                         continue;
