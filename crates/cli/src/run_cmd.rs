@@ -30,7 +30,8 @@ ranges (a value outside is an error naming the key, the value and the range):
                            [1e-2, 1e2]
   [geometry]  h            required: wall separation in mean free paths of the mean density,
                            [1, 1e4]
-              t_ratio      required: T+/T- (top over bottom wall temperature), [1e-2, 1e2]
+              t_ratio      required: T+/T- (top over bottom wall temperature), [1e-2, 1e2];
+                           absent with [plates]
               u_plus, u_minus   Case II wall speeds, [-1e3, 1e3], both or neither; default:
                            found by the bulk energy balance
               gravity      acceleration along -y (towards the T- wall) in units of
@@ -69,6 +70,13 @@ Optional tables (defaults in brackets, then the allowed range):
             sample_every [4: DSMC time steps between samples of the moments] [1, 1e6]
             snapshots [false; MD only: DIR/snapshots.xyz, extended XYZ for OVITO, a frame
             of replica 0 at the start of sampling and after each block]
+  [plates.bottom], [plates.top]   MD, case \"none\" or \"I\": vibrating plates instead of the
+            thermal walls, each surface moving into the slab by A(1 + sin(2 pi f t + phase)):
+            amplitude A (required, mean free paths) (0, h/8], frequency f (required, per
+            mean free time) (0, 1e3], restitution [1: against the plate] (0, 1], phase [0]
+            [0, 2 pi]; md.tc above 0. Temperatures are then in the unit the drive's units
+            define (a plate's peak speed 2 pi f A is in mean free paths per mean free time),
+            and the summary's `plates` gives the temperatures the plates make
 
 Writes DIR/profiles.csv (one row per bin, # header lines with the input as given and with
 every default filled in, seed, version and units) and DIR/summary.json (chi, lambda with errors, the theory's values, uniformity checks,
@@ -422,7 +430,13 @@ fn print_summary(s: &Summary, out: &Path) {
         num(u.pyy.spread),
         num(u.pyy.noise)
     );
-    println!("walls   U+ = {:.5}  U- = {:.5}", s.u_plus, s.u_minus);
+    match &s.plates {
+        Some(t) => println!(
+            "plates  T by the bottom {:.5}  by the top {:.5}  bulk T ratio {:.5} (measured)",
+            t.bottom, t.top, t.bulk_ratio
+        ),
+        None => println!("walls   U+ = {:.5}  U- = {:.5}", s.u_plus, s.u_minus),
+    }
     if let Some(t) = &s.target {
         let asked = |name: &str, target: Option<f64>| target.map(|t| format!("{name} <= {t}"));
         let targets: Vec<String> = [asked("Lambda err", t.lambda_err), asked("chi err", t.chi_err)]

@@ -264,7 +264,7 @@ fn documented(table: &[(Vec<String>, Vec<String>)]) -> std::collections::BTreeSe
 /// docs/OUTPUTS.md documents summary.json, profiles.csv and results.csv both ways: every key
 /// and column the program writes is in its table (a nested key in its parent's row), and
 /// every key and column of the tables is written (summary keys by DSMC Case I and II, at
-/// T+ = T− too, with a target error, and MD runs).
+/// T+ = T− too, with a target error, and MD runs, between thermal walls and plates).
 #[test]
 fn outputs_md_documents_every_key_and_column() {
     let doc = std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../docs/OUTPUTS.md")).unwrap();
@@ -281,6 +281,12 @@ fn outputs_md_documents_every_key_and_column() {
             TINY.replace("sample = 10", "sample = 100\nblock = 5\ntarget_lambda_err = 0.5"),
         ),
         ("md", tiny_md() + "[md]\nimpurities = 250\n"),
+        (
+            "md-plates",
+            tiny_md().replace("t_ratio = 3.0\n", "")
+                + "[md]\nimpurities = 250\n[plates.bottom]\namplitude = 0.05\nfrequency = 1.0\nrestitution = 0.8\n\
+                   [plates.top]\namplitude = 0.05\nfrequency = 2.5\n",
+        ),
     ];
     let mut written = std::collections::BTreeSet::new();
     for (name, text) in runs {
@@ -526,7 +532,7 @@ fn md_snapshots_are_extended_xyz_frames() {
 }
 
 /// (edit of the tiny input, what the one-line message must contain)
-const BAD: [(&str, &str, &str); 11] = [
+const BAD: [(&str, &str, &str); 13] = [
     ("h = 10.0", "hh = 10.0", "unknown field `hh`"),
     ("alpha = 0.9\n[impurity]", "[impurity]", "missing field `alpha`"),
     (
@@ -566,6 +572,17 @@ const BAD: [(&str, &str, &str); 11] = [
         "replicas = 2\n[output]\nsnapshots = true",
         "output.snapshots = true is outside the allowed range: false with engine = \"dsmc\"",
     ),
+    (
+        "t_ratio = 3.0\n",
+        "",
+        "geometry.t_ratio = (missing) is outside the allowed range: T+/T- of the thermal walls, [1e-2, 1e2] \
+         (required unless [plates] replaces the walls)",
+    ),
+    (
+        "replicas = 2",
+        "replicas = 2\n[plates.bottom]\namplitude = 0.1\nfrequency = 1.0\n[plates.top]\namplitude = 0.1\nfrequency = 1.0",
+        "plates = [plates] is outside the allowed range: absent with engine = \"dsmc\"",
+    ),
 ];
 
 #[test]
@@ -594,12 +611,33 @@ fn bad_input_is_one_line_exit_two_and_writes_nothing() {
 #[test]
 fn md_inputs_that_cannot_be_built_are_bad_input() {
     let dir = scratch("md-bad");
+    const PLATES: &str =
+        "[plates.bottom]\namplitude = 0.1\nfrequency = 1.0\n[plates.top]\namplitude = 0.1\nfrequency = 1.0\n";
     let cases = [
         ("[md]\nphi = 0.45\n", "could place only"),
         ("[md]\nphi = 0.9\n", "md.phi = 0.9 is outside the allowed range"),
+        (
+            PLATES,
+            "geometry.t_ratio = 3 is outside the allowed range: absent with [plates] (the plates' drive sets the temperatures",
+        ),
+        (
+            &PLATES.replacen("amplitude = 0.1", "amplitude = 2.0", 1),
+            "plates.bottom.amplitude = 2 is outside the allowed range: (0, 1.25e0]",
+        ),
+        (
+            &PLATES.replacen("frequency = 1.0", "frequency = 1.0\nrestitution = 0.0", 1),
+            "plates.bottom.restitution = 0 is outside the allowed range: (0, 1]",
+        ),
+        (
+            &format!("[md]\ntc = 0.0\n{PLATES}"),
+            "md.tc = 0 is outside the allowed range: above 0 with [plates]",
+        ),
     ];
     for (table, expected) in cases {
-        let text = TINY.replace("engine = \"dsmc\"", "engine = \"md\"") + table;
+        let mut text = TINY.replace("engine = \"dsmc\"", "engine = \"md\"") + table;
+        if table.contains("amplitude = 2.0") || table.contains("restitution") || table.contains("tc = 0.0") {
+            text = text.replace("t_ratio = 3.0\n", "");
+        }
         let input = dir.join("in.toml");
         std::fs::write(&input, text).unwrap();
         let out = dir.join("out");

@@ -159,6 +159,9 @@ pub struct Context {
     pub bulk_exclusion: f64,
     /// The acceleration along −y (`geometry.gravity`).
     pub gravity: f64,
+    /// How far the walls reach into the slab, bottom and top, in λ̄: vibrating plates'
+    /// strokes (0 for fixed walls).
+    pub strokes: [f64; 2],
 }
 
 /// The profiles of one block (or of the merged blocks).
@@ -287,11 +290,15 @@ fn rms_errors(batches: &[Vec<BinProfile>]) -> [f64; 3] {
     })
 }
 
-/// The bulk for an exclusion of `exclusion` local mean free paths at each wall.
-pub fn bulk(profiles: &[BinProfile], h: f64, exclusion: f64) -> Result<Bulk, AnalysisError> {
-    let (first_n, last_n) = (profiles[0].n, profiles[profiles.len() - 1].n);
-    let y_min = -0.5 * h + exclusion / first_n;
-    let y_max = 0.5 * h - exclusion / last_n;
+/// The bulk for an exclusion of `exclusion` local mean free paths at each wall, counted from
+/// the wall's farthest reach into the slab (`strokes`: vibrating plates' strokes at the bottom
+/// and the top, 0 for fixed walls) with the density of the first bin wholly beyond it.
+pub fn bulk(profiles: &[BinProfile], h: f64, exclusion: f64, strokes: [f64; 2]) -> Result<Bulk, AnalysisError> {
+    let (lowest, highest) = (-0.5 * h + strokes[0], 0.5 * h - strokes[1]);
+    let [first, last] = beyond_strokes(profiles, h, strokes);
+    let (first_n, last_n) = (profiles[first].n, profiles[last].n);
+    let y_min = lowest + exclusion / first_n;
+    let y_max = highest - exclusion / last_n;
     let inside: Vec<usize> = (0..profiles.len())
         .filter(|&b| profiles[b].y >= y_min && profiles[b].y <= y_max)
         .collect();
@@ -308,6 +315,22 @@ pub fn bulk(profiles: &[BinProfile], h: f64, exclusion: f64) -> Result<Bulk, Ana
         first: inside[0],
         last: inside[inside.len() - 1],
     })
+}
+
+/// The first and the last bin wholly beyond the walls' `strokes` (the outermost bins for fixed
+/// walls): the gas's edges.
+pub fn beyond_strokes(profiles: &[BinProfile], h: f64, strokes: [f64; 2]) -> [usize; 2] {
+    let (lowest, highest) = (-0.5 * h + strokes[0], 0.5 * h - strokes[1]);
+    let half_bin = 0.5 * h / profiles.len() as f64;
+    let first = match strokes[0] > 0.0 {
+        true => profiles.iter().position(|b| b.y - half_bin >= lowest),
+        false => None,
+    };
+    let last = match strokes[1] > 0.0 {
+        true => profiles.iter().rposition(|b| b.y + half_bin <= highest),
+        false => None,
+    };
+    [first.unwrap_or(0), last.unwrap_or(profiles.len() - 1)]
 }
 
 /// χ over a range of bins.
@@ -429,7 +452,12 @@ impl Level {
 /// `analyse` decides.
 pub fn errors_within(merged: &Block, replicas: &[Vec<Block>], ctx: &Context, chi_max: f64, lambda_max: f64) -> bool {
     let decided = || analyse(merged, replicas, ctx).is_ok_and(|a| a.chi_err <= chi_max && a.lambda_err <= lambda_max);
-    let Ok(bulk) = bulk(&profiles(merged, ctx), merged.geometry.h, ctx.bulk_exclusion) else {
+    let Ok(bulk) = bulk(
+        &profiles(merged, ctx),
+        merged.geometry.h,
+        ctx.bulk_exclusion,
+        ctx.strokes,
+    ) else {
         return false;
     };
     let single = Level::of(replicas, 1, &bulk, ctx);
@@ -474,7 +502,7 @@ pub fn merge(blocks: &[Block]) -> Block {
 pub fn analyse(merged: &Block, replicas: &[Vec<Block>], ctx: &Context) -> Result<Analysis, AnalysisError> {
     let h = merged.geometry.h;
     let profiles = profiles(merged, ctx);
-    let bulk = bulk(&profiles, h, ctx.bulk_exclusion)?;
+    let bulk = bulk(&profiles, h, ctx.bulk_exclusion, ctx.strokes)?;
     let inner = &profiles[bulk.first..=bulk.last];
     let chi = chi_over(inner);
     let lambda = lambda_over(inner)?;
@@ -508,7 +536,7 @@ pub fn analyse(merged: &Block, replicas: &[Vec<Block>], ctx: &Context) -> Result
         .iter()
         .filter_map(|f| {
             let x = ctx.bulk_exclusion * f;
-            let b = crate::analysis::bulk(&profiles, h, x).ok()?;
+            let b = crate::analysis::bulk(&profiles, h, x, ctx.strokes).ok()?;
             let p = &profiles[b.first..=b.last];
             Some((x, chi_over(p), lambda_over(p).ok()?))
         })
@@ -663,6 +691,7 @@ mod tests {
             mu: 2.0,
             bulk_exclusion: 0.0,
             gravity: 0.0,
+            strokes: [0.0; 2],
         };
         let a = analyse(&block, &[vec![block.clone(); 2], vec![block.clone(); 2]], &ctx).unwrap();
         assert!((a.lambda - 0.2).abs() < 1e-12, "{}", a.lambda);
@@ -679,6 +708,7 @@ mod tests {
             mu: 2.0,
             bulk_exclusion: 0.0,
             gravity: 0.0,
+            strokes: [0.0; 2],
         };
         // Blocks whose Λ and χ wander (a slow drift and a fast wobble), so that the levels'
         // errors differ.
@@ -729,6 +759,7 @@ mod tests {
             mu: 1.0,
             bulk_exclusion: 100.0,
             gravity: 0.0,
+            strokes: [0.0; 2],
         };
         assert!(matches!(
             analyse(&block, &[], &ctx),

@@ -27,6 +27,31 @@ pub struct Config {
     pub md: MdConfig,
     #[serde(default, skip_serializing_if = "is_unset")]
     pub output: OutputConfig,
+    /// MD only: vibrating plates instead of the thermal walls (`geometry.t_ratio` absent).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub plates: Option<PlatesConfig>,
+}
+
+/// The two vibrating plates (`[plates.bottom]`, `[plates.top]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlatesConfig {
+    pub bottom: PlateConfig,
+    pub top: PlateConfig,
+}
+
+/// One plate's drive: its surface moves into the box by A(1 + sin(2πft + phase)).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlateConfig {
+    /// Amplitude A in mean free paths of the mean density.
+    pub amplitude: f64,
+    /// Frequency f in cycles per mean free time λ̄/√(8T−/(πm)).
+    pub frequency: f64,
+    /// Restitution e against the plate, in (0, 1]; default 1.
+    pub restitution: Option<f64>,
+    /// Phase at t = 0 in radians, in [0, 2π]; default 0.
+    pub phase: Option<f64>,
 }
 
 /// A table none of whose keys is set (not echoed).
@@ -65,8 +90,8 @@ pub struct ImpurityConfig {
 pub struct GeometryConfig {
     /// Wall separation in mean free paths of the mean density.
     pub h: f64,
-    /// T+/T−.
-    pub t_ratio: f64,
+    /// T+/T− of the thermal walls; absent with vibrating plates (`[plates]`).
+    pub t_ratio: Option<f64>,
     /// Top wall speed along x (Case II only; with `u_minus`). Default: found automatically.
     pub u_plus: Option<f64>,
     /// Bottom wall speed along x (Case II only; with `u_plus`).

@@ -13,4 +13,4 @@
 pub mod calendar;
 pub mod engine;
 
-pub use engine::{Boundary, Md, MdError, MdSetup, Neighbourhood, CUBE_OCCUPANCY_FACTOR};
+pub use engine::{Boundary, Md, MdError, MdSetup, Neighbourhood, Plate, CUBE_OCCUPANCY_FACTOR};

@@ -220,7 +220,7 @@ impl Driver<'_> {
             used += 0.1;
             let whole = merge(&sub);
             let profiles = analysis::profiles(&whole, &self.ctx);
-            let Ok(bulk) = analysis::bulk(&profiles, self.geometry.h, self.ctx.bulk_exclusion) else {
+            let Ok(bulk) = analysis::bulk(&profiles, self.geometry.h, self.ctx.bulk_exclusion, self.ctx.strokes) else {
                 break;
             };
             let balance = analysis::energy_balance(&whole, &self.ctx, &bulk);
@@ -420,6 +420,7 @@ fn execute(run: Run, observer: &dyn Observer) -> Result<Outcome, RunError> {
         mu: params.mechanics.mu,
         bulk_exclusion: params.output.bulk_exclusion,
         gravity: params.gravity,
+        strokes: params.plates.map_or([0.0; 2], |p| [p.bottom.stroke(), p.top.stroke()]),
     };
     let counter = AtomicU64::new(progress.counted);
     let mut driver = Driver {

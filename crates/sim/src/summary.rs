@@ -70,6 +70,9 @@ pub struct Summary {
     pub target: Option<TargetOutcome>,
     /// Case II: the bulk's energy balance and the wall-speed calibration.
     pub energy_balance: Option<EnergyBalance>,
+    /// With vibrating plates: the temperatures they gave, measured.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub plates: Option<PlateTemperatures>,
     /// The wall speeds the run ended with.
     pub u_plus: f64,
     pub u_minus: f64,
@@ -94,6 +97,31 @@ pub struct Summary {
     /// In a sweep: the point.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub point: Option<PointName>,
+}
+
+/// What vibrating plates made of the gas's temperature (units of T−, which the drive's units
+/// define): the effective wall temperatures are measured, not set.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PlateTemperatures {
+    /// T of the first bins wholly beyond the bottom and the top plate's stroke.
+    pub bottom: f64,
+    pub top: f64,
+    /// T at the top edge of the bulk over T at its bottom edge (the bulk's ratio, as
+    /// t_ratio is the thermal walls').
+    pub bulk_ratio: f64,
+}
+
+impl PlateTemperatures {
+    fn measured(a: &Analysis, params: &Parameters, plates: granseg_core::params::Plates) -> Self {
+        let t = |b: usize| a.profiles[b].temperature;
+        let strokes = [plates.bottom.stroke(), plates.top.stroke()];
+        let [bottom, top] = granseg_core::analysis::beyond_strokes(&a.profiles, params.h, strokes);
+        PlateTemperatures {
+            bottom: t(bottom),
+            top: t(top),
+            bulk_ratio: t(a.bulk.last) / t(a.bulk.first),
+        }
+    }
 }
 
 /// The targets of a run that sampled to a target error (`None`: not asked), and whether
@@ -392,6 +420,7 @@ impl Finished<'_> {
                 reached: t.met(a.chi_err, a.lambda_err),
             }),
             energy_balance,
+            plates: params.plates.map(|p| PlateTemperatures::measured(a, params, p)),
             u_plus,
             u_minus,
             particles: params.particles,
@@ -407,7 +436,7 @@ impl Finished<'_> {
             work: crate::engines::work(params, replicas.iter().map(|e| e.work()).sum(), self.wall_seconds),
             point: None,
         };
-        if params.t_ratio == 1.0 {
+        if !params.has_gradient() {
             summary.drop_lambda();
         }
         let checks = flat_checks(a, &summary, params);
@@ -617,7 +646,7 @@ fn target_warning(summary: &Summary, params: &Parameters) -> Option<String> {
 /// Under gravity the measured Λ, the slope of ln(n0/n) against ln T, holds the pressure
 /// term too, which the theory's Λ does not (docs/theory/GRAVITY.md).
 fn gravity_note(params: &Parameters) -> Option<String> {
-    (params.gravity != 0.0 && params.t_ratio != 1.0).then(|| {
+    (params.gravity != 0.0 && params.has_gradient()).then(|| {
         format!(
             "with gravity (geometry.gravity = {}) lambda is the slope of ln(n0/n) against ln T, which holds the \
              hydrostatic pressure's term -Lambda_p d ln p/dy beside the theory's -Lambda d ln T/dy: compare the \

@@ -681,3 +681,67 @@ fn md_gravity_gives_the_barometric_profiles_of_a_dense_elastic_gas() {
         assert_eq!(json(o)["pyy_flat"], serde_json::Value::Bool(true), "{}", json(o));
     }
 }
+
+#[test]
+#[ignore = "validation: ~30 s in release"]
+fn md_plates_follow_the_similarity_law() {
+    // Hard spheres have no energy scale of their own: without gravity, plates driven at twice
+    // the frequency make every speed twice as large and every time half as long, so T(y) and
+    // T0(y) grow by 4 and n(y), n0(y) stay. A bottom plate at f = 1, e = 0.8 and a top one at
+    // f = 2.5, e = 0.95 (A = 0.06 λ̄ each), then both at twice f, seeds 1-4, α = α0 = 0.9: the
+    // density-weighted mean T's and T0's ratios within 4 standard errors (from the seeds'
+    // scatter) of 4: 4.003 ± 0.020 and 3.987 ± 0.078 (docs/VALIDATION.md). The start scales with
+    // the drive; started at T = 1 whatever the drive, a warmup of 100 left the ratio 0.5% low.
+    // The plates make a gradient, which the summary measures: the top bins hotter than the
+    // bottom ones.
+    let input = |seed: u64, k: f64| {
+        let mut p = params(&format!(
+            "engine = \"md\"\ncase = \"none\"\nseed = {seed}\n[gas]\nalpha = 0.9\n[impurity]\nalpha0 = 0.9\n\
+             mu = 2.0\nomega = 1.0\n[geometry]\nh = 15.0\n[run]\nparticles = 4000\nwarmup = 100\nsample = 200\n\
+             replicas = 1\n[md]\nimpurities = 200\n[plates.bottom]\namplitude = 0.06\nfrequency = {}\n\
+             restitution = 0.8\n[plates.top]\namplitude = 0.06\nfrequency = {}\nrestitution = 0.95\n",
+            k,
+            2.5 * k
+        ));
+        p.engine = granseg_core::Engine::Md;
+        p
+    };
+    let mean_t = |o: &Outcome, impurity: bool| {
+        let bins = &o.analysis.profiles;
+        let (weight, t): (Vec<f64>, Vec<f64>) = if impurity {
+            bins.iter().map(|b| (b.n0, b.t0)).unzip()
+        } else {
+            bins.iter().map(|b| (b.n, b.temperature)).unzip()
+        };
+        weight.iter().zip(&t).map(|(w, t)| w * t).sum::<f64>() / weight.iter().sum::<f64>()
+    };
+    let ratios: Vec<[f64; 2]> = std::thread::scope(|scope| {
+        let halves: Vec<_> = [[1, 3], [2, 4]]
+            .map(|seeds| {
+                scope.spawn(move || {
+                    seeds.map(|s| {
+                        let (slow, fast) = (run(&input(s, 1.0)), run(&input(s, 2.0)));
+                        let plates = json(&slow)["plates"].clone();
+                        assert!(
+                            plates["top"].as_f64().unwrap() > plates["bottom"].as_f64().unwrap(),
+                            "{plates}"
+                        );
+                        [false, true].map(|imp| mean_t(&fast, imp) / mean_t(&slow, imp))
+                    })
+                })
+            })
+            .into_iter()
+            .collect();
+        halves.into_iter().flat_map(|h| h.join().expect("runs")).collect()
+    });
+    for (kind, what) in [(0, "T"), (1, "T0")] {
+        let r: Vec<f64> = ratios.iter().map(|r| r[kind]).collect();
+        let k = r.len() as f64;
+        let mean = r.iter().sum::<f64>() / k;
+        let err = (r.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (k - 1.0) / k).sqrt();
+        assert!(
+            (mean - 4.0).abs() < 4.0 * err,
+            "{what}: ratio {mean} ± {err} over the seeds ({r:?}), expected 4"
+        );
+    }
+}

@@ -4,11 +4,13 @@
 mod dsmc;
 mod engine;
 mod md;
+mod plates;
 mod target;
 
 pub use dsmc::DsmcSettings;
 pub use engine::Engine;
 pub use md::{MdSettings, DEFAULT_CELL_OCCUPANCY};
+pub use plates::{PlateDrive, Plates};
 pub use target::{Target, MIN_TARGET_BLOCKS};
 
 use crate::analysis::MIN_BULK_BINS;
@@ -126,8 +128,10 @@ pub struct Parameters {
     pub mechanics: Mechanics,
     /// Wall separation in mean free paths.
     pub h: f64,
-    /// T+/T− (T− = 1).
+    /// T+/T− of the thermal walls (T− = 1); 1 with plates, which set no temperature.
     pub t_ratio: f64,
+    /// Vibrating plates instead of the thermal walls (MD), if the input has them.
+    pub plates: Option<Plates>,
     /// Acceleration along −y in units of T−/(m λ) (`geometry.gravity`; 0 without gravity).
     pub gravity: f64,
     pub walls: WallSpeeds,
@@ -219,7 +223,29 @@ impl Parameters {
         };
         let g = &config.geometry;
         let h = within("geometry.h", g.h, 1.0, 1e4)?;
-        let t_ratio = within("geometry.t_ratio", g.t_ratio, 1e-2, 1e2)?;
+        let plates = config
+            .plates
+            .as_ref()
+            .map(|p| Plates::new(p, h, engine, case))
+            .transpose()?;
+        let t_ratio = match (g.t_ratio, plates) {
+            (Some(t), None) => within("geometry.t_ratio", t, 1e-2, 1e2)?,
+            (None, None) => {
+                return Err(bad(
+                    "geometry.t_ratio",
+                    "(missing)",
+                    "T+/T- of the thermal walls, [1e-2, 1e2] (required unless [plates] replaces the walls)",
+                ))
+            }
+            (Some(t), Some(_)) => {
+                return Err(bad(
+                    "geometry.t_ratio",
+                    t,
+                    "absent with [plates] (the plates' drive sets the temperatures, which the run measures)",
+                ))
+            }
+            (None, Some(_)) => 1.0,
+        };
         let gravity = gravity(g.gravity, h)?;
         let walls = wall_speeds(config, case, &mechanics, h, t_ratio)?;
         let particles = count("run.particles", config.run.particles, 100, 100_000_000)?;
@@ -228,6 +254,14 @@ impl Parameters {
         let replicas = count("run.replicas", u64::from(config.run.replicas.unwrap_or(2)), 1, 1024)?;
         let dsmc = DsmcSettings::new(&config.dsmc, h, particles)?;
         let md = MdSettings::new(&config.md, dim, particles)?;
+        if plates.is_some() && md.tc == 0.0 {
+            return Err(bad(
+                "md.tc",
+                md.tc,
+                "above 0 with [plates] (the TC model keeps a particle at rest on a plate from an endless run of \
+                 ever smaller bounces)",
+            ));
+        }
         let output = output_settings(config, h, t_ratio)?;
         let target = target::target(&config.run, sample, output.blocks)?;
         if output.snapshots && !engine.has_snapshots() {
@@ -244,6 +278,7 @@ impl Parameters {
             mechanics,
             h,
             t_ratio,
+            plates,
             gravity,
             walls,
             particles,
@@ -270,6 +305,12 @@ impl Parameters {
 
     pub fn dim(&self) -> Dim {
         self.mechanics.dim
+    }
+
+    /// Whether the slab has a temperature gradient to drive segregation: thermal walls at
+    /// different temperatures, or plates (whose temperatures are measured).
+    pub fn has_gradient(&self) -> bool {
+        self.plates.is_some() || self.t_ratio != 1.0
     }
 
     /// What the input gives that this run ignores (its values were checked): the table of the
@@ -328,7 +369,7 @@ impl Parameters {
             },
             geometry: GeometryConfig {
                 h: self.h,
-                t_ratio: self.t_ratio,
+                t_ratio: self.plates.is_none().then_some(self.t_ratio),
                 u_plus,
                 u_minus,
                 gravity: (self.gravity != 0.0).then_some(self.gravity),
@@ -351,6 +392,7 @@ impl Parameters {
                 sample_every: Some(whole(o.sample_every)),
                 snapshots: Some(o.snapshots),
             },
+            plates: self.plates.map(|p| p.resolved()),
         }
     }
 }
@@ -484,7 +526,7 @@ mod tests {
                         .collect();
                     let (predicted, _) = predicted_bulk(h, t_ratio, bins, exclusion);
                     let case = format!("h {h}, T+/T- {t_ratio}, {bins} bins, exclusion {exclusion}");
-                    match crate::analysis::bulk(&profiles, h, exclusion) {
+                    match crate::analysis::bulk(&profiles, h, exclusion, [0.0; 2]) {
                         Ok(b) => assert_eq!(predicted, b.last - b.first + 1, "{case}"),
                         Err(_) => assert!(predicted < MIN_BULK_BINS, "{case}"),
                     }
@@ -512,6 +554,43 @@ mod tests {
         }))
         .unwrap();
         assert_eq!(md.gravity, 0.1);
+    }
+
+    #[test]
+    fn plates_replace_the_thermal_walls_in_md_without_shear() {
+        use crate::config::{PlateConfig, PlatesConfig};
+        let plates = |c: &mut Config| {
+            let plate = PlateConfig {
+                amplitude: 0.1,
+                frequency: 2.0,
+                restitution: None,
+                phase: None,
+            };
+            c.engine = "md".into();
+            c.case = "none".into();
+            c.geometry.t_ratio = None;
+            c.plates = Some(PlatesConfig {
+                bottom: plate,
+                top: PlateConfig {
+                    restitution: Some(0.9),
+                    ..plate
+                },
+            });
+        };
+        let p = Parameters::new(&config(plates)).unwrap();
+        let drive = p.plates.expect("plates");
+        assert_eq!((drive.bottom.restitution, drive.top.restitution), (1.0, 0.9));
+        assert_eq!(drive.bottom.stroke(), 0.2);
+        assert!(p.has_gradient(), "the plates' temperatures are measured");
+        let resolved = p.resolved();
+        assert_eq!(resolved.geometry.t_ratio, None);
+        assert_eq!(Parameters::new(&resolved).unwrap().plates, p.plates);
+        let sheared = Parameters::new(&config(|c| {
+            plates(c);
+            c.case = "II".into();
+        }))
+        .unwrap_err();
+        assert!(sheared.to_string().contains("absent with case = \"II\""), "{sheared}");
     }
 
     fn config(edit: impl FnOnce(&mut Config)) -> Config {
@@ -656,7 +735,7 @@ sample = 1000
                 Box::new(|c| c.geometry.h = 0.5),
                 "geometry.h = 0.5 is outside the allowed range: [1, 10000]",
             ),
-            (Box::new(|c| c.geometry.t_ratio = 0.0), "geometry.t_ratio = 0"),
+            (Box::new(|c| c.geometry.t_ratio = Some(0.0)), "geometry.t_ratio = 0"),
             (Box::new(|c| c.run.particles = 10), "run.particles = 10"),
             (Box::new(|c| c.run.sample = 0.0), "run.sample = 0"),
             (Box::new(|c| c.run.warmup = -1.0), "run.warmup = -1"),

@@ -128,6 +128,7 @@ impl Md {
         let (bottom, upper) = match self.setup.boundary {
             Boundary::Walls { bottom, top } => (bottom, top),
             Boundary::Specular => return self.reflect(i, top, block),
+            Boundary::Plates { .. } => return self.bounce_off_plate(i, top, block),
             Boundary::Periodic => return,
         };
         let wall = if top { upper } else { bottom };
@@ -148,13 +149,20 @@ impl Md {
         self.p[i].r[1] = if top { half } else { -half };
         self.p[i].v = v;
         self.count[i] = self.count[i].wrapping_add(1);
-        if kind == 0 {
+        self.count_at_wall(i, top, old, block);
+    }
+
+    /// A wall's exchange with gas particle i, which arrived at velocity `old` and left at
+    /// its velocity now: a crossing of the wall's plane outward and one back (nothing for an
+    /// impurity).
+    pub(super) fn count_at_wall(&self, i: usize, top: bool, old: [f64; 3], block: &mut Option<&mut Block>) {
+        if self.p[i].kind == 0 {
             if let Some(b) = block.as_deref_mut() {
                 let w = self.weight();
                 let plane = if top { b.geometry.bins } else { 0 };
                 let sign = if top { 1.0 } else { -1.0 };
                 b.cross(plane, sign, old, w);
-                b.cross(plane, -sign, v, w);
+                b.cross(plane, -sign, self.p[i].v, w);
             }
         }
     }
@@ -168,15 +176,7 @@ impl Md {
         self.p[i].r[1] = if top { half } else { -half };
         self.p[i].v[1] = -old[1];
         self.count[i] = self.count[i].wrapping_add(1);
-        if kind == 0 {
-            if let Some(b) = block.as_deref_mut() {
-                let w = self.weight();
-                let plane = if top { b.geometry.bins } else { 0 };
-                let sign = if top { 1.0 } else { -1.0 };
-                b.cross(plane, sign, old, w);
-                b.cross(plane, -sign, self.p[i].v, w);
-            }
-        }
+        self.count_at_wall(i, top, old, block);
     }
 
     /// Case I kicks to every particle, then every prediction again.
@@ -226,7 +226,7 @@ impl Md {
     pub fn wall_speeds(&self) -> (f64, f64) {
         match self.setup.boundary {
             Boundary::Walls { bottom, top } => (top.speed, bottom.speed),
-            Boundary::Specular | Boundary::Periodic => (0.0, 0.0),
+            Boundary::Specular | Boundary::Plates { .. } | Boundary::Periodic => (0.0, 0.0),
         }
     }
 }

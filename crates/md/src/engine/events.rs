@@ -244,7 +244,9 @@ impl Md {
         let mut event = select(valid, Event::Collision, Event::None);
         (best, event) = F::next_move(self, i, just, (best, event));
         let (r, v) = (self.p[i].r, self.p[i].v);
-        if self.walled() {
+        if let Some((bottom, top)) = self.plates() {
+            (best, event) = self.plate_events(i, [bottom, top], (best, event));
+        } else if self.walled() {
             let half = 0.5 * self.length[1] - self.kinds[self.p[i].kind as usize].radius;
             let (t, top) = if self.gravity() == 0.0 {
                 let top = v[1] > 0.0;
@@ -263,6 +265,21 @@ impl Md {
         }
         self.plan[i].event = event;
         self.calendar.update(i, best);
+    }
+
+    /// The earlier of `(best, event)` and i's next meeting with either plate (or the time to
+    /// look for one again).
+    #[cold]
+    fn plate_events(&self, i: usize, plates: [super::Plate; 2], (mut best, mut event): (f64, Event)) -> (f64, Event) {
+        use super::plates::Meeting;
+        for (top, plate) in [false, true].into_iter().zip(plates) {
+            match self.plate_meeting(i, top, plate, best) {
+                Meeting::Hit(t) if t <= best => (best, event) = (t, Event::Wall { top }),
+                Meeting::Recheck(t) if t < best => (best, event) = (t, Event::None),
+                _ => {}
+            }
+        }
+        (best, event)
     }
 
     /// When sampling starts at `now`: at once, or in Case I midway between two kicks. Between

@@ -18,6 +18,7 @@
 //! - `events`: contact times, each particle's next event, the event loop.
 //! - `dynamics`: flights, pair collisions with the TC model, thermal walls, Case I kicks.
 //! - `fall`: flights under gravity (parabolas along y) and when they leave an interval.
+//! - `plates`: vibrating plates, when a particle meets one and how it leaves.
 //! - `observe`: samples of the moments, snapshots, counters and the tests' checks.
 //! - `replica`: the engine as a replica of a run (`granseg_core::Replica`).
 //!
@@ -44,6 +45,7 @@ mod events;
 mod fall;
 mod lists;
 mod observe;
+mod plates;
 mod replica;
 mod setup;
 #[cfg(test)]
@@ -52,6 +54,7 @@ mod tests;
 use cubes::Cubes;
 pub use cubes::CUBE_OCCUPANCY_FACTOR;
 use lists::{CellLists, Neighbours};
+pub use plates::Plate;
 pub use setup::MdError;
 
 const NONE: u32 = u32::MAX;
@@ -71,6 +74,8 @@ pub enum Boundary {
     /// Elastic specular walls at y = ±h/2 (v_y reversed, nothing else changed): a closed box
     /// that conserves energy.
     Specular,
+    /// Vibrating plates at the bottom and the top (`Plate`), their strokes inside the box.
+    Plates { bottom: Plate, top: Plate },
     /// Periodic along y as well.
     Periodic,
 }
@@ -285,6 +290,8 @@ pub struct Md {
     events: u64,
     /// Σ over collisions of r_ij·Δp_i (collision virial), for the pressure.
     virial: f64,
+    /// The work of the plates on the particles, Σ J·u over plate collisions.
+    plate_work: f64,
     next_sample: f64,
     next_kick: f64,
     /// Case I: the white noise's running averages, per layer of cells along y.

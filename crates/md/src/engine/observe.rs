@@ -45,6 +45,13 @@ impl Md {
         self.cells
     }
 
+    /// The plates' work on the particles so far, Σ J·u over plate collisions (0 without
+    /// plates): kinetic plus potential energy changes by this less what the plates' and the
+    /// pairs' restitution dissipates.
+    pub fn plate_work(&self) -> f64 {
+        self.plate_work
+    }
+
     /// Σ r_ij·Δp_i over all collisions so far.
     pub fn virial(&self) -> f64 {
         self.virial

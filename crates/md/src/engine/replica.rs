@@ -1,7 +1,7 @@
 //! The MD engine as a replica of a run: built from the validated parameters, run collision by
 //! collision, saved and restored for checkpoints.
 
-use super::{Boundary, Kicks, Md, MdError, MdSetup, Neighbourhood, Wall};
+use super::{Boundary, Kicks, Md, MdError, MdSetup, Neighbourhood, Plate, Wall};
 use granseg_core::Block;
 
 impl Md {
@@ -20,15 +20,31 @@ impl Md {
             impurities: md.impurities,
             phi: md.phi,
             height: Some(params.h * lambda),
-            boundary: Boundary::Walls {
-                bottom: Wall {
-                    temperature: 1.0,
-                    speed: u_minus,
+            boundary: match params.plates {
+                None => Boundary::Walls {
+                    bottom: Wall {
+                        temperature: 1.0,
+                        speed: u_minus,
+                    },
+                    top: Wall {
+                        temperature: params.t_ratio,
+                        speed: u_plus,
+                    },
                 },
-                top: Wall {
-                    temperature: params.t_ratio,
-                    speed: u_plus,
-                },
+                Some(p) => {
+                    // From mean free paths and cycles per mean free time to σ and radians per
+                    // σ/√(T−/m).
+                    let plate = |d: granseg_core::params::PlateDrive| Plate {
+                        amplitude: d.amplitude * lambda,
+                        angular_frequency: std::f64::consts::TAU * d.frequency / tau,
+                        phase: d.phase,
+                        restitution: d.restitution,
+                    };
+                    Boundary::Plates {
+                        bottom: plate(p.bottom),
+                        top: plate(p.top),
+                    }
+                }
             },
             alpha: m.alpha,
             alpha0: m.alpha0,

@@ -117,6 +117,7 @@ impl Md {
             tc_collisions: 0,
             events: 0,
             virial: 0.0,
+            plate_work: 0.0,
             next_sample: f64::INFINITY,
             next_kick: setup.kicks.map_or(f64::INFINITY, |k| k.interval),
             noise: setup
@@ -139,6 +140,12 @@ impl Md {
         md.predict_all();
         md.calendar.settle();
         Ok(md)
+    }
+
+    /// The larger of the plates' strokes (0 without plates): where no particle starts.
+    fn plates_stroke(&self) -> f64 {
+        self.plates()
+            .map_or(0.0, |(bottom, top)| bottom.stroke().max(top.stroke()))
     }
 
     /// Whether walls bound the box along y.
@@ -181,12 +188,14 @@ impl Md {
                 };
                 bottom.speed + (top.speed - bottom.speed) * share
             }
-            Boundary::Specular | Boundary::Periodic => 0.0,
+            Boundary::Specular | Boundary::Plates { .. } | Boundary::Periodic => 0.0,
         }
     }
 
     /// The starting temperature at height y: between walls, the uniform-heat-flux profile
-    /// (T^{3/2} linear in y, FORMULAS.md sec. 5) that the steady state has; otherwise 1.
+    /// (T^{3/2} linear in y, FORMULAS.md sec. 5) that the steady state has; between plates,
+    /// the mean of their mean square speeds, ((A_b ω_b)² + (A_t ω_t)²)/4 (so that the start
+    /// scales with the drive, as the steady state does); otherwise 1.
     pub(super) fn start_temperature(&self, y: f64) -> f64 {
         match self.setup.boundary {
             Boundary::Walls { bottom, top } if bottom.temperature != top.temperature => {
@@ -194,6 +203,10 @@ impl Md {
                 (0.5 * (a + b) + (b - a) * y / self.length[1]).powf(2.0 / 3.0)
             }
             Boundary::Walls { bottom, .. } => bottom.temperature,
+            Boundary::Plates { bottom, top } => {
+                let square = |p: super::Plate| (p.amplitude * p.angular_frequency).powi(2);
+                0.25 * (square(bottom) + square(top))
+            }
             Boundary::Specular | Boundary::Periodic => 1.0,
         }
     }
@@ -260,7 +273,7 @@ impl Md {
                 }
                 r[1] = self.start_height(self.kinds[kind as usize].mass);
                 if self.walled() {
-                    let half = 0.5 * self.length[1] - radius;
+                    let half = 0.5 * self.length[1] - radius - self.plates_stroke();
                     if r[1].abs() >= half {
                         continue;
                     }

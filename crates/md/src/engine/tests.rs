@@ -127,3 +127,96 @@ fn all_at_once_equals_each<F: Finder>(mut all: Md) {
     }
     assert!(partners > all.p.len() / 10, "{partners} particles with a partner");
 }
+
+/// One sphere under gravity g = 0.5 on a bottom plate vibrating with A = 0.5, ω = 2
+/// (Γ = Aω²/g = 4) and e = 0.8, in a box too tall for it to reach the top: the bouncing-ball
+/// map. From each bounce the engine gives, the next is found independently (the gap
+/// y(t) − r − plate(t) stepped in 1/4000 of a period, its first sign change bisected), and the
+/// engine's next bounce time and velocity agree with it (each bounce from the engine's own
+/// state: the map is chaotic, and round-off would grow along a whole orbit).
+#[test]
+fn a_ball_on_a_vibrating_plate_follows_the_bouncing_ball_map() {
+    let (g, plate) = (
+        0.5,
+        Plate {
+            amplitude: 0.5,
+            angular_frequency: 2.0,
+            phase: 0.3,
+            restitution: 0.8,
+        },
+    );
+    let still = Plate {
+        amplitude: 0.0,
+        angular_frequency: 0.0,
+        phase: 0.0,
+        restitution: 1.0,
+    };
+    let mut md = Md::new(MdSetup {
+        dim: Dim::Three,
+        gas: 1,
+        impurities: 0,
+        phi: 0.0005,
+        height: Some(60.0),
+        boundary: Boundary::Plates {
+            bottom: plate,
+            top: still,
+        },
+        alpha: 1.0,
+        alpha0: 1.0,
+        mu: 1.0,
+        omega: 1.0,
+        impurity_alpha: None,
+        gravity: g,
+        tc: 0.0,
+        cell_occupancy: 0.6,
+        neighbourhood: Neighbourhood::Lists,
+        kicks: None,
+        mean_free_path: 1.0,
+        sample_interval: f64::INFINITY,
+        seed: 2,
+        stream: 0,
+    })
+    .expect("placement");
+    let floor = -0.5 * md.length[1] + 0.5;
+    let surface = |t: f64| floor + plate.lift(t).0;
+    let mut bounces = 0;
+    let mut last: Option<(f64, f64, f64)> = None;
+    while bounces < 60 {
+        let (_, t) = md.calendar.min();
+        let bounce = md.plan[0].event == Event::Wall { top: false };
+        md.advance_to(t, None);
+        assert_ne!(md.plan[0].event, Event::Wall { top: true }, "the ball reached the top");
+        if !bounce {
+            continue;
+        }
+        let (y, v) = (md.position_at(0, md.now)[1], md.velocity_at(0, md.now)[1]);
+        assert!(
+            (y - surface(md.now)).abs() < 1e-9,
+            "bounce {bounces} off the plate: {y}"
+        );
+        if let Some((t0, y0, v0)) = last {
+            let gap = |t: f64| y0 + v0 * (t - t0) - 0.5 * g * (t - t0).powi(2) - surface(t);
+            let step = std::f64::consts::TAU / plate.angular_frequency / 4000.0;
+            let mut a = t0 + step;
+            while gap(a + step) > 0.0 {
+                a += step;
+            }
+            let mut b = a + step;
+            for _ in 0..100 {
+                let mid = 0.5 * (a + b);
+                if gap(mid) > 0.0 {
+                    a = mid;
+                } else {
+                    b = mid;
+                }
+            }
+            let u = plate.lift(b).1;
+            let arriving = v0 - g * (b - t0);
+            let leaving = u - plate.restitution * (arriving - u);
+            assert!((md.now - b).abs() < 1e-9, "bounce {bounces}: at {} against {b}", md.now);
+            assert!((v - leaving).abs() < 1e-8, "bounce {bounces}: v {v} against {leaving}");
+        }
+        last = Some((md.now, y, v));
+        bounces += 1;
+    }
+}
