@@ -1,5 +1,6 @@
 //! `granseg experiment`: the laboratory estimate of VGK14 sec. V, formula by formula, with
-//! the paper's rounded estimates beside the exact values. SI units.
+//! the paper's rounded estimates beside the exact values. SI units. With `--simulate`, the
+//! set-up run by MD (`experiment_sim`).
 
 use crate::table::{Cell, Format, Table};
 use crate::UsageError;
@@ -38,9 +39,18 @@ pub struct ExperimentArgs {
     /// Gravitational acceleration g in m/s^2, in (0, inf).
     #[arg(long, default_value_t = 9.81, allow_hyphen_values = true)]
     pub g: f64,
-    /// Output format (table, csv or json).
+    /// Output format of the estimate (table, csv or json).
     #[arg(long, value_enum, default_value = "table")]
     pub format: Format,
+    /// Simulate the set-up by event-driven MD (docs/EXPERIMENT.md): the balls under gravity
+    /// between a hot plate vibrated from below and a cold lossy plate on top, a few
+    /// impurities, at the paper's drive, at the other --gamma-over-g and without gravity,
+    /// walls only and with the Case I white noise; profiles, Lambda and the theory with and
+    /// without gravity into --out.
+    #[arg(long)]
+    pub simulate: bool,
+    #[command(flatten)]
+    pub sim: crate::experiment_sim::SimulateArgs,
 }
 
 /// A value checked by the theory's own check (the same range text everywhere), its error a
@@ -58,26 +68,26 @@ fn positive(name: &'static str, v: f64) -> Result<f64> {
 }
 
 /// Every number of the estimate.
-struct Estimate {
-    sigma: f64,
-    mass: f64,
-    alpha: f64,
-    phi: f64,
-    b: f64,
+pub struct Estimate {
+    pub sigma: f64,
+    pub mass: f64,
+    pub alpha: f64,
+    pub phi: f64,
+    pub b: f64,
     lambda: f64,
     height: f64,
     volume: f64,
     particles: f64,
-    lambda_exact: f64,
-    height_exact: f64,
-    particles_exact: f64,
+    pub lambda_exact: f64,
+    pub height_exact: f64,
+    pub particles_exact: f64,
     omega: f64,
     gamma: f64,
     speed: f64,
     steel_mass_from_density: f64,
 }
 
-fn estimate(a: &ExperimentArgs) -> Result<Estimate> {
+pub fn estimate(a: &ExperimentArgs) -> Result<Estimate> {
     let (sigma0, mass0, alpha0) = match a.material.as_str() {
         "steel" => (1e-3, 2.8304462e-5, 0.95),
         other => {
@@ -232,6 +242,9 @@ pub fn run(a: &ExperimentArgs) -> Result<()> {
     for w in &warnings {
         eprintln!("warning: {w}");
     }
+    if a.simulate {
+        return crate::experiment_sim::run(&e, a.amplitude, a.frequency, a.g, &a.sim);
+    }
     if a.format == Format::Json {
         let v = json!({
             "granseg_version": env!("CARGO_PKG_VERSION"),
@@ -324,19 +337,14 @@ pub fn run(a: &ExperimentArgs) -> Result<()> {
 mod tests {
     use super::*;
 
+    #[derive(clap::Parser)]
+    struct Command {
+        #[command(flatten)]
+        args: ExperimentArgs,
+    }
+
     fn paper() -> ExperimentArgs {
-        ExperimentArgs {
-            material: "steel".into(),
-            sigma: None,
-            mass: None,
-            alpha: None,
-            phi: 0.01,
-            b: 0.1,
-            amplitude: 1e-3,
-            frequency: 80.0,
-            g: 9.81,
-            format: Format::Json,
-        }
+        <Command as clap::Parser>::parse_from(["experiment", "--format", "json"]).args
     }
 
     #[test]

@@ -3,6 +3,7 @@
 
 mod bench;
 mod experiment;
+mod experiment_sim;
 mod figures;
 mod interrupt;
 mod output;
@@ -41,6 +42,7 @@ Examples:
   granseg theory marginal --alpha 0.9 --alpha0 0.7 --omega 0.5,1,2
   granseg theory profile --case I --t-ratio 5 --h 15
   granseg run examples/case_I.toml --out out/case_I   a DSMC run: profiles and summary
+  granseg experiment --simulate --quick --out out/experiment   the lab set-up of sec. V by MD
   granseg bench dsmc                                  DSMC throughput on the reference workload";
 
 #[derive(Debug, Parser)]
@@ -63,7 +65,8 @@ enum Command {
     /// Many runs from one sweep file, on all cores, resumable: points/<id>/ and results.csv.
     Sweep(sweep_cmd::SweepArgs),
     /// The laboratory set-up of the paper's sec. V: dimensions, number of balls, wall
-    /// acceleration and speed, with every formula and the paper's rounded numbers beside them.
+    /// acceleration and speed, with every formula and the paper's rounded numbers beside them;
+    /// with --simulate, the set-up run by MD under gravity against the theory.
     Experiment(experiment::ExperimentArgs),
     /// Throughput benchmarks.
     #[command(subcommand)]

@@ -2,7 +2,6 @@
 //! embedded in the binary, so no system font is needed.
 
 use anyhow::{anyhow, Result};
-use granseg_theory::Case;
 use plotters::coord::ranged1d::ValueFormatter;
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
@@ -31,15 +30,9 @@ pub struct Line {
     pub series: String,
     pub label: String,
     pub color: RGBColor,
-    /// Drawn dashed for Case I, solid for Case II (the paper's convention).
-    pub case: Case,
+    /// Dashed (the paper's Case I) or solid (Case II).
+    pub dashed: bool,
     pub points: Vec<(f64, f64)>,
-}
-
-impl Line {
-    fn dashed(&self) -> bool {
-        self.case == Case::I
-    }
 }
 
 /// A simulation point with its error bar.
@@ -65,6 +58,17 @@ pub struct Figure {
     pub x_log: bool,
     pub lines: Vec<Line>,
     pub markers: Vec<Marker>,
+    /// The legend of a kind of simulation point: (triangle, filled) to its text.
+    pub marker_legend: fn(bool, bool) -> String,
+}
+
+/// The paper's legend of a simulation point: MD (triangle) or DSMC, Case II (filled) or I.
+pub fn paper_legend(triangle: bool, filled: bool) -> String {
+    format!(
+        "{}, Case {}",
+        if triangle { "MD" } else { "DSMC" },
+        if filled { "II" } else { "I" }
+    )
 }
 
 impl Figure {
@@ -215,12 +219,12 @@ fn plot_on<'a, DB: DrawingBackend + 'a, X: Ranged<ValueType = f64> + ValueFormat
     for line in &fig.lines {
         let pts: Vec<(f64, f64)> = line.points.iter().copied().filter(|p| p.1.is_finite()).collect();
         let style = line.color.stroke_width(2);
-        let series = if line.dashed() {
+        let series = if line.dashed {
             chart.draw_series(DashedLineSeries::new(pts, 8, 5, style))?
         } else {
             chart.draw_series(LineSeries::new(pts, style))?
         };
-        let (color, dashed) = (line.color, line.dashed());
+        let (color, dashed) = (line.color, line.dashed);
         series.label(line.label.as_str()).legend(move |(x, y)| {
             let end = if dashed { x + 10 } else { x + 20 };
             PathElement::new(vec![(x, y), (end, y)], color.stroke_width(2))
@@ -255,11 +259,7 @@ fn plot_on<'a, DB: DrawingBackend + 'a, X: Ranged<ValueType = f64> + ValueFormat
         }
     }
     for (triangle, filled) in fig.marker_kinds() {
-        let label = format!(
-            "{}, Case {}",
-            if triangle { "MD" } else { "DSMC" },
-            if filled { "II" } else { "I" }
-        );
+        let label = (fig.marker_legend)(triangle, filled);
         let style = symbol_style(filled, BLACK);
         let entry = chart
             .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())?
@@ -316,7 +316,7 @@ mod tests {
                 series: "a".into(),
                 label: "a, case I".into(),
                 color: BLUE,
-                case: Case::I,
+                dashed: true,
                 points: vec![(0.1, 1.0), (10.0, 2.0)],
             }],
             markers: vec![Marker {
@@ -327,6 +327,7 @@ mod tests {
                 y: 1.5,
                 err: 0.1,
             }],
+            marker_legend: paper_legend,
         };
         write(&fig, &dir.join("f")).unwrap();
         let svg = std::fs::read_to_string(dir.join("f.svg")).unwrap();
@@ -348,7 +349,7 @@ mod tests {
                 series: "a".into(),
                 label: "a, case I".into(),
                 color: BLUE,
-                case: Case::I,
+                dashed: true,
                 points: (0..=20).map(|i| (f64::from(i) / 20.0, f64::from(i) / 20.0)).collect(),
             }],
             markers: vec![Marker {
@@ -359,6 +360,7 @@ mod tests {
                 y: 0.95,
                 err: 0.01,
             }],
+            marker_legend: paper_legend,
         };
         assert!(matches!(fig.legend_corner(), SeriesLabelPosition::UpperLeft));
         let falling = Figure {

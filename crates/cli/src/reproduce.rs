@@ -385,7 +385,7 @@ fn theory_line(series: &str, color: RGBColor, case: Case, xs: &[f64], f: impl Fn
         series: series.into(),
         label: format!("{series}, Case {case}"),
         color,
-        case,
+        dashed: case == Case::I,
         points: xs.iter().map(|&x| (x, f(x).unwrap_or(f64::NAN))).collect(),
     }
 }
@@ -618,6 +618,7 @@ fn versus_alpha(sims: &[Sim], rows: &mut Vec<Row>, f: &AlphaFigure) -> (Figure, 
         x_log: false,
         lines,
         markers,
+        marker_legend: plot::paper_legend,
     };
     (fig, data)
 }
@@ -704,6 +705,7 @@ fn figure3(sims: &[Sim], rows: &mut Vec<Row>) -> (Figure, Data) {
         x_log: true,
         lines,
         markers,
+        marker_legend: plot::paper_legend,
     };
     (fig, data)
 }
@@ -779,6 +781,7 @@ fn figure4(sims: &[Sim], p: &Plan, rows: &mut Vec<Row>) -> (Figure, Data) {
         x_log: false,
         lines,
         markers,
+        marker_legend: plot::paper_legend,
     };
     (fig, data)
 }
@@ -808,7 +811,8 @@ fn write_figure_csv(path: &Path, level: Level, setting: &Setting, fig: &Figure, 
         let mut csv = csv::Writer::from_writer(w);
         csv.write_record(["kind", "series", "case", "engine", "x", "y", "err", "theory"])?;
         for line in &fig.lines {
-            let case = line.case.name();
+            // The paper's convention: Case I dashed, Case II solid.
+            let case = if line.dashed { Case::I } else { Case::II }.name();
             for &(x, y) in &line.points {
                 csv.write_record([
                     "theory",

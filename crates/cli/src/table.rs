@@ -129,6 +129,23 @@ impl Table {
         self.rows.push(row);
     }
 
+    /// The table with only `columns`, in that order (each one of its own).
+    pub fn select(&self, columns: &[&'static str]) -> Table {
+        let index: Vec<usize> = columns
+            .iter()
+            .map(|c| self.columns.iter().position(|k| k == c).expect("a column of the table"))
+            .collect();
+        Table {
+            title: self.title.clone(),
+            columns: columns.to_vec(),
+            rows: self
+                .rows
+                .iter()
+                .map(|r| index.iter().map(|&i| r[i].clone()).collect())
+                .collect(),
+        }
+    }
+
     /// The rows as JSON objects.
     pub fn json_rows(&self) -> Vec<Value> {
         self.rows

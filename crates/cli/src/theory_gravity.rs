@@ -90,6 +90,48 @@ fn ratio(geometry: &LtuProfile, lambda: f64, lambda_p: f64, g: f64, y: f64) -> f
     -lambda_p * g / (lambda * dt_dy)
 }
 
+/// A profiles.csv written by `granseg run` (or a sweep's point): its validated input and
+/// its columns.
+pub struct ProfilesFile {
+    path: PathBuf,
+    pub params: Parameters,
+    header: Vec<String>,
+    rows: Vec<Vec<f64>>,
+}
+
+impl ProfilesFile {
+    /// Read and check a profiles.csv; every failure is a usage error naming the file.
+    pub fn read(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| UsageError(format!("{}: {e}", path.display())))?;
+        let params = profile_parameters(path, &text)?;
+        let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+        let header: Vec<String> = lines.next().unwrap_or("").split(',').map(str::to_string).collect();
+        let rows: Vec<Vec<f64>> = lines
+            .map(|l| l.split(',').map(|v| v.parse().unwrap_or(f64::NAN)).collect())
+            .collect();
+        let bad_row = rows.iter().position(|r| r.len() != header.len());
+        if let Some(i) = bad_row.or(rows.is_empty().then_some(0)) {
+            return Err(UsageError(format!("{}: row {} does not match the header", path.display(), i + 1)).into());
+        }
+        Ok(ProfilesFile {
+            path: path.to_path_buf(),
+            params,
+            header,
+            rows,
+        })
+    }
+
+    /// One column, by its header name.
+    pub fn column(&self, name: &str) -> Result<Vec<f64>> {
+        let i = self
+            .header
+            .iter()
+            .position(|c| c == name)
+            .ok_or_else(|| UsageError(format!("{}: no column {name:?}", self.path.display())))?;
+        Ok(self.rows.iter().map(|r| r[i]).collect())
+    }
+}
+
 /// The header's input of a profiles.csv (`# input:` then `#   ` lines), validated.
 fn profile_parameters(path: &Path, text: &str) -> Result<Parameters> {
     let name = path.display();
@@ -110,58 +152,74 @@ fn profile_parameters(path: &Path, text: &str) -> Result<Parameters> {
     Parameters::new(&config).map_err(|e| UsageError(format!("{name}: its input: {e}")).into())
 }
 
-/// One column of a profiles.csv's rows.
-fn column(path: &Path, header: &[&str], rows: &[Vec<f64>], name: &str) -> Result<Vec<f64>> {
-    let i = header
-        .iter()
-        .position(|c| *c == name)
-        .ok_or_else(|| UsageError(format!("{}: no column {name:?}", path.display())))?;
-    Ok(rows.iter().map(|r| r[i]).collect())
+/// n0/n over the bulk bins of a profile: the simulation's and the theory's with and without
+/// the pressure term (GRAVITY.md eq. 6), each divided by its mean (Σ n n0/n = Σ n0 over the
+/// bulk).
+pub struct BulkFractions {
+    /// The bulk bins.
+    pub bins: Vec<usize>,
+    /// The pressure in each bulk bin (up to a constant factor).
+    pub pressure: Vec<f64>,
+    pub simulation: Vec<f64>,
+    pub theory: Vec<f64>,
+    pub theory_no_gravity: Vec<f64>,
+}
+
+impl BulkFractions {
+    /// From the gas density `n`, temperature `t`, pressure `p` (up to a constant factor),
+    /// impurity density `n0` and the bulk flags (`in_bulk` = 1) of a profile; `None` with
+    /// fewer than two bulk bins.
+    pub fn new(
+        n: &[f64],
+        t: &[f64],
+        p: &[f64],
+        n0: &[f64],
+        in_bulk: &[f64],
+        lambda: f64,
+        lambda_p: f64,
+    ) -> Option<Self> {
+        let bins: Vec<usize> = (0..n.len()).filter(|&i| in_bulk[i] == 1.0).collect();
+        if bins.len() < 2 {
+            return None;
+        }
+        let pick = |v: &[f64]| bins.iter().map(|&i| v[i]).collect::<Vec<f64>>();
+        let (nb, tb, pressure) = (pick(n), pick(t), pick(p));
+        let fraction: Vec<f64> = bins.iter().map(|&i| n0[i] / n[i]).collect();
+        let global = nb.iter().zip(&fraction).map(|(n, f)| n * f).sum::<f64>() / nb.iter().sum::<f64>();
+        Some(BulkFractions {
+            theory: impurity_fraction(&nb, &tb, &pressure, lambda, lambda_p),
+            theory_no_gravity: impurity_fraction(&nb, &tb, &vec![1.0; nb.len()], lambda, lambda_p),
+            simulation: fraction.iter().map(|f| f / global).collect(),
+            pressure,
+            bins,
+        })
+    }
 }
 
 /// The simulation's n0/n against the theory's with and without the pressure term, bin by
 /// bin, each normalised to its mean over the bulk bins (Σ n n0/n = Σ n0 there).
 pub fn gravity_profile_table(a: &GravityProfileArgs) -> Result<Table> {
     let path = &a.profiles;
-    let text = std::fs::read_to_string(path).map_err(|e| UsageError(format!("{}: {e}", path.display())))?;
-    let params = profile_parameters(path, &text)?;
-    let m = params.mechanics;
-    let case = params.case.theory_case(m.alpha).ok_or_else(|| {
+    let file = ProfilesFile::read(path)?;
+    let m = file.params.mechanics;
+    let case = file.params.case.theory_case(m.alpha).ok_or_else(|| {
         UsageError(format!(
             "{}: case \"none\" with inelastic gas has no theory of chi (give a Case I or II run)",
             path.display()
         ))
     })?;
-    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
-    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
-    let rows: Vec<Vec<f64>> = lines
-        .map(|l| l.split(',').map(|v| v.parse().unwrap_or(f64::NAN)).collect())
-        .collect();
-    let bad_row = rows.iter().position(|r| r.len() != header.len());
-    if let Some(i) = bad_row.or(rows.is_empty().then_some(0)) {
-        return Err(UsageError(format!("{}: row {} does not match the header", path.display(), i + 1)).into());
-    }
-    let col = |name| column(path, &header, &rows, name);
     let (y, n, t, n0, bulk) = (
-        col("y")?,
-        col("n")?,
-        col("T")?,
-        col("n0")?,
-        col(granseg_core::output::IN_BULK)?,
+        file.column("y")?,
+        file.column("n")?,
+        file.column("T")?,
+        file.column("n0")?,
+        file.column(granseg_core::output::IN_BULK)?,
     );
     let chi = chi(&m, case)?;
     let (lambda, lambda_p) = (lambda_at(&m, chi), barodiffusion_at(&m, chi));
-    let inside: Vec<usize> = (0..y.len()).filter(|&i| bulk[i] == 1.0).collect();
-    if inside.len() < 2 {
-        return Err(UsageError(format!("{}: fewer than two bulk bins (in_bulk = 1)", path.display())).into());
-    }
-    let pick = |v: &[f64]| inside.iter().map(|&i| v[i]).collect::<Vec<f64>>();
-    let (nb, tb) = (pick(&n), pick(&t));
-    let pb: Vec<f64> = nb.iter().zip(&tb).map(|(n, t)| n * t).collect();
-    let with = impurity_fraction(&nb, &tb, &pb, lambda, lambda_p);
-    let without = impurity_fraction(&nb, &tb, &vec![1.0; nb.len()], lambda, lambda_p);
-    let sim_fraction: Vec<f64> = inside.iter().map(|&i| n0[i] / n[i]).collect();
-    let global = nb.iter().zip(&sim_fraction).map(|(n, f)| n * f).sum::<f64>() / nb.iter().sum::<f64>();
+    let p: Vec<f64> = n.iter().zip(&t).map(|(n, t)| n * t).collect();
+    let f = BulkFractions::new(&n, &t, &p, &n0, &bulk, lambda, lambda_p)
+        .ok_or_else(|| UsageError(format!("{}: fewer than two bulk bins (in_bulk = 1)", path.display())))?;
     let mut table = Table::new(
         format!(
             "n0/n over the bulk of {} (case {case}, alpha = {}, alpha0 = {}, mu = {}, omega = {}; chi = {chi:.6}, \
@@ -175,15 +233,15 @@ pub fn gravity_profile_table(a: &GravityProfileArgs) -> Result<Table> {
         ),
         vec!["y", "n", "T", "p", "n0_over_n", "theory", "theory_no_gravity"],
     );
-    for (k, &i) in inside.iter().enumerate() {
+    for (k, &i) in f.bins.iter().enumerate() {
         table.push(vec![
             y[i].into(),
             n[i].into(),
             t[i].into(),
-            pb[k].into(),
-            Cell::from(sim_fraction[k] / global),
-            with[k].into(),
-            without[k].into(),
+            f.pressure[k].into(),
+            Cell::from(f.simulation[k]),
+            f.theory[k].into(),
+            f.theory_no_gravity[k].into(),
         ]);
     }
     Ok(table)

@@ -322,6 +322,48 @@ fn experiment_reproduces_section_v() {
     assert!(String::from_utf8_lossy(&bad.stderr).contains("--phi = -1 is outside the allowed range"));
 }
 
+/// `experiment --simulate`'s bad input: one line naming the option, the value and the
+/// range, exit code 2, nothing written; the simulation's options without --simulate too.
+#[test]
+fn experiment_simulate_refuses_bad_input_before_anything_runs() {
+    let out = std::env::temp_dir().join(format!("granseg-experiment-bad-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let o = out.to_str().unwrap();
+    for (args, expected) in [
+        (vec!["--quick"], "--simulate"),
+        (
+            vec!["--simulate", "--gamma-over-g", "3"],
+            "--gamma-over-g (or the paper's drive, --frequency) = 3 is outside the allowed range [5.89",
+        ),
+        (vec!["--simulate", "--frequency", "20"], "--frequency) = 1.6097"),
+        (
+            vec!["--simulate", "--cold-restitution", "0"],
+            "--cold-restitution = 0 is outside the allowed range (0, 1]",
+        ),
+        (
+            vec!["--simulate", "--cold-frequency-ratio", "1.5"],
+            "--cold-frequency-ratio = 1.5 is outside",
+        ),
+        (
+            vec!["--simulate", "--impurities", "0"],
+            "--impurities = 0 is outside the allowed range [1, 7815]",
+        ),
+        (
+            vec!["--simulate", "--amplitude", "0.02"],
+            "--amplitude = 0.02 m is above h/8 = 0.014731 m",
+        ),
+        (vec!["--simulate", "--mu", "-1"], "mu = -1"),
+    ] {
+        let mut all = vec!["experiment", "--out", o];
+        all.extend(&args);
+        let r = granseg(&all);
+        let stderr = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains(expected), "{args:?}: {stderr}");
+        assert!(!stderr.contains("panicked") && !out.exists(), "{args:?}: {stderr}");
+    }
+}
+
 /// A reader that goes away (`granseg theory ... | head`) ends the command quietly, with
 /// success, in every format.
 #[test]

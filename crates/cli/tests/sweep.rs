@@ -228,6 +228,88 @@ fn bad_sweep_files_are_refused_before_anything_starts() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// A gas that strong gravity holds in a layer on the lower plate: its bulk is thinner than
+/// two local mean free paths, which no input check can foresee.
+const COLLAPSED: &str = r#"
+[sweep]
+cases = ["none"]
+[sweep.vary]
+"geometry.gravity" = [1.5]
+[base]
+engine = "md"
+case = "none"
+[base.gas]
+alpha = 0.9
+[base.impurity]
+alpha0 = 0.9
+mu = 2.0
+omega = 1.0
+[base.geometry]
+h = 10.0
+[base.run]
+particles = 300
+warmup = 2
+sample = 3
+replicas = 1
+[base.md]
+impurities = 30
+[base.plates.bottom]
+amplitude = 0.1
+frequency = 1.0
+[base.plates.top]
+amplitude = 0.1
+frequency = 0.2
+restitution = 0.5
+"#;
+
+/// A point that runs to its end without a bulk to analyse keeps its profiles in its folder,
+/// as `granseg run` does, and is not run again.
+#[test]
+fn a_point_without_a_bulk_keeps_its_profiles_and_is_not_run_again() {
+    let dir = scratch("thin");
+    let input = dir.join("sweep.toml");
+    std::fs::write(&input, COLLAPSED).unwrap();
+    let out = dir.join("out");
+    let run = || {
+        granseg(&[
+            "sweep",
+            input.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ])
+    };
+    let first = run();
+    let stderr = String::from_utf8_lossy(&first.stderr).to_string();
+    assert!(!first.status.success() && stderr.contains("holds 0 bins"), "{stderr}");
+    let points: Vec<PathBuf> = std::fs::read_dir(out.join("points"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_dir())
+        .collect();
+    assert_eq!(points.len(), 1, "{points:?}");
+    let profiles = std::fs::read_to_string(points[0].join("profiles.csv")).unwrap();
+    assert!(profiles.contains("# not analysed: the bulk region"), "{profiles}");
+    assert!(!points[0].join("summary.json").exists());
+    assert!(
+        stderr.contains(&format!("its profiles are in {}", points[0].display())),
+        "{stderr}"
+    );
+    let written = std::fs::metadata(points[0].join("profiles.csv"))
+        .unwrap()
+        .modified()
+        .unwrap();
+    let again = run();
+    assert!(!again.status.success());
+    assert!(String::from_utf8_lossy(&again.stderr).contains("holds 0 bins"));
+    let kept = std::fs::metadata(points[0].join("profiles.csv"))
+        .unwrap()
+        .modified()
+        .unwrap();
+    assert_eq!(written, kept, "the point is not run again");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn a_killed_sweep_resumes_to_the_same_numbers() {
     interrupted_sweep_resumes("KILL");

@@ -329,29 +329,57 @@ fn run_point(
         Ok(outcome) => outcome,
         // Stopped with the sweep: its checkpoint (if it could keep one) goes on next time.
         Err(crate::RunError::Cancelled { .. }) => return Ok(PointEnd::Stopped),
-        Err(e) => {
-            if let crate::RunError::Analysis { .. } = e {
-                // The point ran to its end: going on from the checkpoint would end the same way.
-                checkpoint.remove()?;
-            }
-            return Err(e.into());
+        // The point ran to its end, but its samples could not be analysed (a bulk too thin,
+        // as under strong gravity): its profiles are kept, as `granseg run` keeps them, and
+        // going on from the checkpoint would end the same way.
+        Err(crate::RunError::Analysis { error, profiles }) => {
+            write_point(point, dir, |tmp| {
+                let path = tmp.join(output::PROFILES);
+                let mut file = std::io::BufWriter::new(std::fs::File::create(&path).map_err(output::named(&path))?);
+                output::unanalysed_profiles(&mut file, &point.params, &profiles, &error.to_string())?;
+                std::io::Write::flush(&mut file)
+            })?;
+            checkpoint.remove()?;
+            return Err(format!("{error} (its profiles are in {})", point_folder(point, dir).display()).into());
         }
+        Err(e) => return Err(e.into()),
     };
     let mut outcome = outcome;
     outcome.summary.point = Some(PointName {
         id: point.id.clone(),
         label: point.label.clone(),
     });
-    // The point's folder appears whole or not at all; if it cannot be written, the
-    // checkpoint holds the finished point and the next sweep writes it.
-    let tmp = dir.join("points").join(format!(".{}.tmp", point.id));
-    let folder = dir.join("points").join(&point.id);
-    let _ = std::fs::remove_dir_all(&tmp);
-    std::fs::create_dir_all(&tmp).map_err(output::named(&tmp))?;
-    outcome.write(&tmp, &point.params)?;
-    std::fs::rename(&tmp, &folder).map_err(output::named(&folder))?;
+    // If the folder cannot be written, the checkpoint holds the finished point and the next
+    // sweep writes it.
+    write_point(point, dir, |tmp| outcome.write(tmp, &point.params))?;
     checkpoint.remove()?;
     Ok(PointEnd::Done)
+}
+
+/// A point's folder, `dir/points/<id>`.
+pub fn point_folder(point: &Point, dir: &Path) -> std::path::PathBuf {
+    dir.join("points").join(&point.id)
+}
+
+/// Write a point's folder whole or not at all: `write` fills a temporary folder, renamed at
+/// the end.
+fn write_point(point: &Point, dir: &Path, write: impl FnOnce(&Path) -> std::io::Result<()>) -> std::io::Result<()> {
+    let tmp = dir.join("points").join(format!(".{}.tmp", point.id));
+    let folder = point_folder(point, dir);
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir_all(&tmp).map_err(output::named(&tmp))?;
+    write(&tmp)?;
+    std::fs::rename(&tmp, &folder).map_err(output::named(&folder))
+}
+
+/// Why a point that ran to its end could not be analysed (its folder holds the profiles and
+/// no summary); `None` for a point not run, or analysed.
+pub fn not_analysed(point: &Point, dir: &Path) -> Option<String> {
+    let text = std::fs::read_to_string(point_folder(point, dir).join(output::PROFILES)).ok()?;
+    text.lines()
+        .take_while(|l| l.starts_with('#'))
+        .find_map(|l| l.strip_prefix("# not analysed: "))
+        .map(str::to_string)
 }
 
 /// The finished points in `dir` that another granseg version computed: (point, that
@@ -419,7 +447,7 @@ fn refuse_other_version_checkpoints(points: &[Point], dir: &Path) -> Result<(), 
 
 /// The text of a finished point's summary.json, if it has one.
 fn summary_text(point: &Point, dir: &Path) -> Option<String> {
-    std::fs::read_to_string(dir.join("points").join(&point.id).join("summary.json")).ok()
+    std::fs::read_to_string(point_folder(point, dir).join("summary.json")).ok()
 }
 
 /// Which version wrote a finished point (whatever else its summary holds).
@@ -484,6 +512,14 @@ pub fn execute(
                 let Some(_lock) = lock else {
                     return Ok(PointEnd::Elsewhere);
                 };
+                if let Some(why) = not_analysed(p, dir) {
+                    // Run before to its end: running it again would end the same way.
+                    return Err(format!(
+                        "point [{}]: {why} (its profiles are in {})",
+                        p.label,
+                        point_folder(p, dir).display()
+                    ));
+                }
                 if finished(p, dir).is_some() {
                     // Left if the sweep stopped between finishing the point and removing it.
                     point_checkpoint(p, dir).remove().ok();
