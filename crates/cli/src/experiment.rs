@@ -21,7 +21,8 @@ pub struct ExperimentArgs {
     /// Ball mass in kilograms, in (0, inf) (overrides the material's).
     #[arg(long, allow_hyphen_values = true)]
     pub mass: Option<f64>,
-    /// Coefficient of restitution, in (0, 1] (overrides the material's; reported only).
+    /// Coefficient of restitution, in (0, 1] (overrides the material's; the estimate reports
+    /// it, --simulate gives it to the balls).
     #[arg(long, allow_hyphen_values = true)]
     pub alpha: Option<f64>,
     /// Packing fraction phi, in (0, 0.5) (sec. V asks for 1e-2 or less: a warning above).
@@ -39,7 +40,8 @@ pub struct ExperimentArgs {
     /// Gravitational acceleration g in m/s^2, in (0, inf).
     #[arg(long, default_value_t = 9.81, allow_hyphen_values = true)]
     pub g: f64,
-    /// Output format of the estimate (table, csv or json).
+    /// Output format of the estimate (table, csv or json; --simulate writes its files in
+    /// --out and prints a table).
     #[arg(long, value_enum, default_value = "table")]
     pub format: Format,
     /// Simulate the set-up by event-driven MD (docs/EXPERIMENT.md): the balls under gravity

@@ -136,6 +136,12 @@ impl Lab {
         let amplitude = amplitude_si / e.lambda_exact;
         let h = 1.0 / e.b;
         let balls = e.particles_exact.round() as u64;
+        if !(100..=100_000_000).contains(&balls) {
+            return Err(UsageError(format!(
+                "the box holds {balls} balls (from --sigma, --phi and --b), outside the range MD takes, [100, 1e8]"
+            ))
+            .into());
+        }
         let impurities = a.impurities.unwrap_or(((0.04 * balls as f64).round() as u64).max(1));
         if impurities == 0 || impurities > balls {
             return Err(UsageError(format!(
@@ -262,10 +268,14 @@ fn gammas(lab: &Lab, paper: f64, asked: &[f64]) -> Result<Vec<f64>> {
         .into());
     }
     let least = lab.least_gamma();
-    if let Some(bad) = asked.iter().chain([&paper]).find(|&&g| !(g.is_finite() && g >= least)) {
+    let why = format!("[{least:.4}, inf): h/(20 A), where gravity reaches the engine's bound |g| <= 20/h");
+    if let Some(bad) = asked.iter().find(|&&g| !(g.is_finite() && g >= least)) {
+        return Err(UsageError(format!("--gamma-over-g = {bad} is outside the allowed range {why}")).into());
+    }
+    if paper < least {
         return Err(UsageError(format!(
-            "--gamma-over-g (or the paper's drive, --frequency) = {bad} is outside the allowed range [{least:.4}, inf): \
-             h/(20 A), where gravity reaches the engine's bound |g| <= 20/h"
+            "--frequency = {:.6} Hz gives Gamma/g = {paper:.4}, outside the allowed range {why}",
+            lab.frequency_hz(paper)
         ))
         .into());
     }
@@ -417,7 +427,8 @@ impl SweepObserver for Log {
 fn units(lab: &Lab) -> String {
     format!(
         "reduced: lengths in the mean free path lambda = {:.6e} m, temperatures in m (A omega)^2 of each point's hot \
-         plate, densities in units of the mean density {:.6e} m^-3, gravity in T/(m lambda); SI: z in m above the hot \
+         plate, densities in units of the balls' mean density {:.6e} m^-3 (the impurities not counted), gravity in \
+         T/(m lambda); SI: z in m above the hot \
          plate's lowest position, T/m in (m/s)^2, n in m^-3, f in Hz",
         lab.lambda, lab.density
     )
@@ -438,6 +449,7 @@ pub fn run(e: &Estimate, amplitude: f64, frequency: f64, g: f64, a: &SimulateArg
     let paper = amplitude * (2.0 * PI * frequency).powi(2) / g;
     let gammas = gammas(&lab, paper, &a.gamma_over_g)?;
     let theory = Theory::new(e.alpha, a.alpha0.unwrap_or(e.alpha), a.mu, a.omega)?;
+    let masses = Answer::masses(e, a)?;
     let sampling = if a.quick { QUICK } else { FULL };
     let text = sweep_text(&lab, e, a, &gammas, &sampling);
     let file = SweepFile::from_toml(&text).map_err(|err| UsageError(format!("the simulation's input: {err}")))?;
@@ -501,14 +513,14 @@ pub fn run(e: &Estimate, amplitude: f64, frequency: f64, g: f64, a: &SimulateArg
         eprintln!("warning: {failure}");
     }
     let judged: Vec<Option<Judged>> = observed.iter().map(|p| judge(p, &theory)).collect();
-    let answer = Answer::new(&lab, &observed, e, a)?;
+    let answer = Answer::new(&lab, &observed, &masses);
     let table = lab_table(&lab, &observed, &judged, &theory);
     write_atomically(&out.join("lab.csv"), |w| {
         table.write(w, Format::Csv, &crate::command_line(), &units(&lab))
     })?;
     write_profiles(out, &lab, &observed, &judged)?;
     write_summary(out, &lab, &observed, &judged, &theory, &answer, &gammas)?;
-    write_figures(out, &lab, &observed, &judged, &theory, paper)?;
+    write_figures(out, &lab, &observed, &judged, &theory, (paper, a.mu))?;
     print(&lab, &table, &theory, &answer, out)?;
     if !report.failures.is_empty() && observed.len() < points.len() {
         return Err(anyhow::anyhow!(
@@ -537,13 +549,21 @@ struct AnswerRow {
 }
 
 impl Answer {
-    fn new(lab: &Lab, observed: &[Point], e: &Estimate, a: &SimulateArgs) -> Result<Self> {
+    /// The theory of the simulated impurity and of VGK14 Fig. 2's μ = 1/2 and 2 (Case I's
+    /// for both cases: the walls-only state has no theory of its own, and Case I's is the
+    /// reference).
+    fn masses(e: &Estimate, a: &SimulateArgs) -> Result<Vec<(f64, Theory)>> {
         let mut mus = vec![a.mu];
         mus.extend([0.5, 2.0].into_iter().filter(|&m| m != a.mu));
+        mus.into_iter()
+            .map(|mu| Ok((mu, Theory::new(e.alpha, a.alpha0.unwrap_or(e.alpha), mu, a.omega)?)))
+            .collect()
+    }
+
+    fn new(lab: &Lab, observed: &[Point], masses: &[(f64, Theory)]) -> Self {
         let mut rows = Vec::new();
         for zero_g in observed.iter().filter(|p| p.gamma.is_infinite()) {
-            for &mu in &mus {
-                let theory = Theory::new(e.alpha, a.alpha0.unwrap_or(e.alpha), mu, a.omega)?;
+            for &(mu, theory) in masses {
                 let gamma = negligible_gamma(lab, zero_g, &theory);
                 rows.push(AnswerRow {
                     case: zero_g.case,
@@ -554,7 +574,7 @@ impl Answer {
                 });
             }
         }
-        Ok(Answer { rows })
+        Answer { rows }
     }
 }
 
@@ -672,7 +692,13 @@ fn write_profiles(out: &Path, lab: &Lab, observed: &[Point], judged: &[Option<Ju
     for (p, j) in observed.iter().zip(judged) {
         // Infinite without gravity: no SI temperature (null).
         let speed2 = lab.speed(p.gamma).powi(2);
-        let global = p.profile.n0.iter().sum::<f64>() / p.profile.n.iter().sum::<f64>();
+        // n0/n over its mean over the bulk (Σn0/Σn there), or over the box without a bulk.
+        let bins: Vec<usize> = match j {
+            Some(j) => j.fractions.bins.clone(),
+            None => (0..p.profile.y.len()).collect(),
+        };
+        let global =
+            bins.iter().map(|&i| p.profile.n0[i]).sum::<f64>() / bins.iter().map(|&i| p.profile.n[i]).sum::<f64>();
         for i in 0..p.profile.y.len() {
             let k = j.as_ref().and_then(|j| j.fractions.bins.iter().position(|&b| b == i));
             let pick = |f: fn(&BulkFractions) -> &Vec<f64>| -> Cell {
@@ -680,10 +706,6 @@ fn write_profiles(out: &Path, lab: &Lab, observed: &[Point], judged: &[Option<Ju
                     (Some(j), Some(k)) => f(&j.fractions)[k].into(),
                     _ => Cell::Null,
                 }
-            };
-            let fraction = match (j, k) {
-                (Some(j), Some(k)) => j.fractions.simulation[k],
-                _ => p.profile.n0[i] / p.profile.n[i] / global,
             };
             t.push(vec![
                 p.case.into(),
@@ -694,7 +716,7 @@ fn write_profiles(out: &Path, lab: &Lab, observed: &[Point], judged: &[Option<Ju
                 Cell::from(p.profile.n[i] * lab.density),
                 p.profile.t[i].into(),
                 Cell::from(p.profile.t[i] * speed2),
-                fraction.into(),
+                Cell::from(p.profile.n0[i] / p.profile.n[i] / global),
                 pick(|f| &f.theory),
                 pick(|f| &f.theory_no_gravity),
                 Cell::Int(p.profile.in_bulk[i] as i64),
@@ -813,7 +835,7 @@ fn write_figures(
     observed: &[Point],
     judged: &[Option<Judged>],
     theory: &Theory,
-    paper: f64,
+    (paper, mu): (f64, f64),
 ) -> Result<()> {
     let color = |gamma: f64| {
         let rank = observed.iter().filter(|p| p.case == "none" && p.gamma > gamma).count();
@@ -912,7 +934,7 @@ fn write_figures(
                 "n0/n (bulk mean 1), {}{}, μ = {}",
                 gamma_label(gamma),
                 if gamma == paper { " (the paper's drive)" } else { "" },
-                theory_mu(observed)
+                mu
             ),
             x_label: "height above the hot plate (mm)".into(),
             y_label: "n0/n".into(),
@@ -924,14 +946,6 @@ fn write_figures(
         plot::write(&fig, &out.join(stem))?;
     }
     lambda_figure(out, observed, judged, theory)
-}
-
-/// The simulated impurity's μ, for titles.
-fn theory_mu(observed: &[Point]) -> String {
-    observed
-        .first()
-        .and_then(|p| p.summary.as_ref())
-        .map_or("?".into(), |s| s.input.impurity.mu.to_string())
 }
 
 /// The measured Λ against Γ/g (zero gravity drawn at twice the largest finite Γ/g), beside

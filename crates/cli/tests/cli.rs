@@ -333,9 +333,12 @@ fn experiment_simulate_refuses_bad_input_before_anything_runs() {
         (vec!["--quick"], "--simulate"),
         (
             vec!["--simulate", "--gamma-over-g", "3"],
-            "--gamma-over-g (or the paper's drive, --frequency) = 3 is outside the allowed range [5.89",
+            "--gamma-over-g = 3 is outside the allowed range [5.89",
         ),
-        (vec!["--simulate", "--frequency", "20"], "--frequency) = 1.6097"),
+        (
+            vec!["--simulate", "--frequency", "20"],
+            "--frequency = 20.000000 Hz gives Gamma/g = 1.6097, outside the allowed range [5.89",
+        ),
         (
             vec!["--simulate", "--cold-restitution", "0"],
             "--cold-restitution = 0 is outside the allowed range (0, 1]",
@@ -353,6 +356,10 @@ fn experiment_simulate_refuses_bad_input_before_anything_runs() {
             "--amplitude = 0.02 m is above h/8 = 0.014731 m",
         ),
         (vec!["--simulate", "--mu", "-1"], "mu = -1"),
+        (
+            vec!["--simulate", "--b", "3"],
+            "the box holds 0 balls (from --sigma, --phi and --b), outside the range MD takes",
+        ),
     ] {
         let mut all = vec!["experiment", "--out", o];
         all.extend(&args);

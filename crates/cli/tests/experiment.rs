@@ -10,7 +10,7 @@ use serde_json::Value;
 use std::process::Command;
 
 #[test]
-#[ignore = "release validation suite: about two minutes of MD"]
+#[ignore = "release validation suite: about a minute of MD on 2 cores"]
 fn the_simulated_experiment_shows_what_gravity_does() {
     let out = std::env::temp_dir().join(format!("granseg-experiment-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
