@@ -97,14 +97,25 @@ pub struct SimulateArgs {
 struct Sampling {
     warmup: f64,
     sample: f64,
-    /// Sample until Λ's blocking error is this (`sample` is the cap).
-    target: Option<f64>,
+    /// Sample until Λ's blocking error is this (`sample` is the cap), judged after each
+    /// block of `block` collisions per ball.
+    target: Option<Target>,
 }
 
+struct Target {
+    lambda_err: f64,
+    block: f64,
+}
+
+/// The cap lets the strongest gravity reach the target too: it flattens the temperature
+/// profile, and Λ, a slope against ln T, needs the longest sampling there.
 const FULL: Sampling = Sampling {
     warmup: 300.0,
-    sample: 4000.0,
-    target: Some(0.03),
+    sample: 16000.0,
+    target: Some(Target {
+        lambda_err: 0.03,
+        block: 40.0,
+    }),
 };
 
 const QUICK: Sampling = Sampling {
@@ -204,9 +215,9 @@ fn sweep_text(lab: &Lab, e: &Estimate, a: &SimulateArgs, gammas: &[f64], samplin
         .iter()
         .map(|&gamma| granseg_theory::number_text(lab.gravity(gamma)))
         .collect();
-    let target = sampling
-        .target
-        .map_or(String::new(), |t| format!("target_lambda_err = {t}\n"));
+    let target = sampling.target.as_ref().map_or(String::new(), |t| {
+        format!("target_lambda_err = {}\nblock = {}\n", t.lambda_err, t.block)
+    });
     format!(
         "# The laboratory set-up of VGK14 sec. V in MD, as `granseg experiment --simulate{quick}` writes and runs it;\n\
          # `granseg sweep` runs it as it is. SI set-up: sigma = {sigma} m, m = {mass} kg, alpha = {alpha}, phi = {phi},\n\
