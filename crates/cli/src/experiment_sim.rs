@@ -905,24 +905,20 @@ fn write_figures(
             } else {
                 (RGBColor(0, 0, 200), RGBColor(150, 150, 240))
             };
-            lines.push(Line {
-                series: format!("theory with gravity, {case}"),
-                label: format!("theory with gravity, {case}"),
-                color: with,
-                dashed: false,
-                points: (0..j.fractions.bins.len())
-                    .map(|k| (z(k), j.fractions.theory[k]))
-                    .collect(),
-            });
-            lines.push(Line {
-                series: format!("theory without gravity, {case}"),
-                label: format!("theory without gravity, {case}"),
-                color: without,
-                dashed: true,
-                points: (0..j.fractions.bins.len())
-                    .map(|k| (z(k), j.fractions.theory_no_gravity[k]))
-                    .collect(),
-            });
+            let theory = |name: &str, color: RGBColor, dashed: bool, values: &[f64]| Line {
+                series: format!("{name}, {case}"),
+                label: format!("{name}, {case}"),
+                color,
+                dashed,
+                points: values.iter().enumerate().map(|(k, &v)| (z(k), v)).collect(),
+            };
+            lines.push(theory("theory with gravity", with, false, &j.fractions.theory));
+            lines.push(theory(
+                "theory without gravity",
+                without,
+                true,
+                &j.fractions.theory_no_gravity,
+            ));
             markers.extend((0..j.fractions.bins.len()).map(|k| Marker {
                 color: with,
                 filled: noise,
