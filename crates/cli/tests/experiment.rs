@@ -52,7 +52,7 @@ fn the_simulated_experiment_shows_what_gravity_does() {
     // paper's drive), its pressure term is larger than the thermal one: the measured Λ moves
     // far from its zero-gravity value, and taking the theory's pressure term out (Λ − Λ_p s_p)
     // gives that value back, within 3 combined blocking errors. (In the full run, with errors
-    // of 0.03, the thermal part under the noise is 0.29-0.33 at every Γ/g, and 0.31 without
+    // of 0.03, the thermal part under the noise is 0.28-0.33 at every Γ/g, and 0.31 without
     // gravity.)
     for (case, gamma) in [("none", 100.0), ("I", 26.0)] {
         let free = point(case, None);

@@ -262,6 +262,24 @@ frequency = 0.2
 restitution = 0.5
 "#;
 
+/// A sweep between vibrating plates says so in results.csv: no T+/T− (the plates set none),
+/// and units whose T− no wall holds.
+#[test]
+fn a_plate_sweep_leaves_t_ratio_empty_and_says_what_t_minus_is() {
+    let dir = scratch("plates");
+    let input = dir.join("sweep.toml");
+    std::fs::write(&input, COLLAPSED.replace("[1.5]", "[0.0]")).unwrap();
+    let out = dir.join("out");
+    sweep(&input, &out, &["--quiet"]);
+    let text = std::fs::read_to_string(out.join("results.csv")).unwrap();
+    assert!(text.contains("no wall is held at T-"), "{text}");
+    let rows = results(&out);
+    let column = rows[0].split(',').position(|c| c == "t_ratio").unwrap();
+    assert_eq!(rows.len(), 2, "{rows:?}");
+    assert_eq!(rows[1].split(',').nth(column), Some(""), "{}", rows[1]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// A point that runs to its end without a bulk to analyse keeps its profiles in its folder,
 /// as `granseg run` does, and is not run again.
 #[test]

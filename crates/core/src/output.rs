@@ -212,7 +212,7 @@ fn profile_rows(
         writeln!(w, "# not analysed: {why}")?;
     }
     writeln!(w, "# seed = {}", params.seed)?;
-    writeln!(w, "# {}", crate::UNITS)?;
+    writeln!(w, "# {}", params.units())?;
     writeln!(
         w,
         "# q_y, P_yy_flux, P_xy_flux: exact fluxes through the bin boundaries; q_y_sampled: from mid-flight moments; \

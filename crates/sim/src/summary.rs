@@ -367,7 +367,7 @@ impl Finished<'_> {
             case: params.case,
             dim: m.dim.get(),
             seed: params.seed,
-            units: granseg_core::UNITS.to_string(),
+            units: params.units().to_string(),
             input: params.config.clone(),
             resolved: params.resolved(),
             chi: finite(a.chi),

@@ -618,7 +618,11 @@ fn write_results(path: &Path, points: &[Point], summaries: &[Option<Summary>]) -
             "# granseg {} sweep results: one row per finished point",
             env!("CARGO_PKG_VERSION")
         )?;
-        writeln!(w, "# {}", granseg_core::UNITS)?;
+        writeln!(
+            w,
+            "# {}",
+            points.first().map_or(granseg_core::UNITS, |p| p.params.units())
+        )?;
         writeln!(
             w,
             "# seed: the point's own seed (hashed from the sweep seed and the point's values); \
@@ -626,7 +630,8 @@ fn write_results(path: &Path, points: &[Point], summaries: &[Option<Summary>]) -
         )?;
         writeln!(
             w,
-            "# chi_theory, lambda_theory: the kinetic theory for the point's case (empty: none)"
+            "# chi_theory, lambda_theory: the kinetic theory for the point's case (empty: none); \
+             t_ratio: T+/T- of the thermal walls (empty: vibrating plates, whose temperatures are measured)"
         )?;
         let mut csv = csv::Writer::from_writer(w);
         csv.write_record(RESULT_COLUMNS)?;
@@ -646,7 +651,10 @@ fn write_results(path: &Path, points: &[Point], summaries: &[Option<Summary>]) -
                 format!("{}", m.mu),
                 format!("{}", m.omega),
                 format!("{}", p.params.h),
-                format!("{}", p.params.t_ratio),
+                match p.params.plates {
+                    Some(_) => String::new(),
+                    None => format!("{}", p.params.t_ratio),
+                },
                 p.params.particles.to_string(),
                 num(s.chi),
                 num(s.chi_err),

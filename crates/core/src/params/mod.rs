@@ -200,6 +200,15 @@ fn count(key: &str, v: u64, lo: u64, hi: u64) -> Result<usize, ParameterError> {
 }
 
 impl Parameters {
+    /// The units statement of this run's outputs: T− is the bottom wall's temperature between
+    /// thermal walls, and only the unit of the plates' frequencies between vibrating plates.
+    pub fn units(&self) -> &'static str {
+        match self.plates {
+            Some(_) => crate::PLATE_UNITS,
+            None => crate::UNITS,
+        }
+    }
+
     /// Check every value of `config`, fill in the defaults, and derive the rest.
     pub fn new(config: &Config) -> Result<Self, ParameterError> {
         let engine = Engine::parse(&config.engine)?;
