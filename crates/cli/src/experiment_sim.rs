@@ -666,16 +666,8 @@ fn lab_table(lab: &Lab, observed: &[Point], judged: &[Option<Judged>], theory: &
 /// T of the first and the last bin wholly beyond the plates' strokes, for a point without a
 /// summary.
 fn edge_temperatures(p: &Profile, lab: &Lab) -> (f64, f64) {
-    let half_bin = 0.5 * lab.h / p.y.len() as f64;
     let stroke = 2.0 * lab.amplitude;
-    let first =
-        p.y.iter()
-            .position(|y| y - half_bin >= -0.5 * lab.h + stroke)
-            .unwrap_or(0);
-    let last =
-        p.y.iter()
-            .rposition(|y| y + half_bin <= 0.5 * lab.h - stroke)
-            .unwrap_or(p.y.len() - 1);
+    let [first, last] = granseg_core::analysis::beyond_strokes(&p.y, lab.h, [stroke; 2]);
     (p.t[first], p.t[last])
 }
 

@@ -295,7 +295,7 @@ fn rms_errors(batches: &[Vec<BinProfile>]) -> [f64; 3] {
 /// and the top, 0 for fixed walls) with the density of the first bin wholly beyond it.
 pub fn bulk(profiles: &[BinProfile], h: f64, exclusion: f64, strokes: [f64; 2]) -> Result<Bulk, AnalysisError> {
     let (lowest, highest) = (-0.5 * h + strokes[0], 0.5 * h - strokes[1]);
-    let [first, last] = beyond_strokes(profiles, h, strokes);
+    let [first, last] = beyond_strokes(&centres(profiles), h, strokes);
     let (first_n, last_n) = (profiles[first].n, profiles[last].n);
     let y_min = lowest + exclusion / first_n;
     let y_max = highest - exclusion / last_n;
@@ -317,20 +317,25 @@ pub fn bulk(profiles: &[BinProfile], h: f64, exclusion: f64, strokes: [f64; 2]) 
     })
 }
 
-/// The first and the last bin wholly beyond the walls' `strokes` (the outermost bins for fixed
-/// walls): the gas's edges.
-pub fn beyond_strokes(profiles: &[BinProfile], h: f64, strokes: [f64; 2]) -> [usize; 2] {
+/// Of equal bins centred at `y`, the first and the last wholly beyond the walls' `strokes`
+/// (the outermost bins for fixed walls): the gas's edges.
+pub fn beyond_strokes(y: &[f64], h: f64, strokes: [f64; 2]) -> [usize; 2] {
     let (lowest, highest) = (-0.5 * h + strokes[0], 0.5 * h - strokes[1]);
-    let half_bin = 0.5 * h / profiles.len() as f64;
+    let half_bin = 0.5 * h / y.len() as f64;
     let first = match strokes[0] > 0.0 {
-        true => profiles.iter().position(|b| b.y - half_bin >= lowest),
+        true => y.iter().position(|y| y - half_bin >= lowest),
         false => None,
     };
     let last = match strokes[1] > 0.0 {
-        true => profiles.iter().rposition(|b| b.y + half_bin <= highest),
+        true => y.iter().rposition(|y| y + half_bin <= highest),
         false => None,
     };
-    [first.unwrap_or(0), last.unwrap_or(profiles.len() - 1)]
+    [first.unwrap_or(0), last.unwrap_or(y.len() - 1)]
+}
+
+/// The bins' centres.
+pub fn centres(profiles: &[BinProfile]) -> Vec<f64> {
+    profiles.iter().map(|b| b.y).collect()
 }
 
 /// χ over a range of bins.

@@ -115,7 +115,8 @@ impl PlateTemperatures {
     fn measured(a: &Analysis, params: &Parameters, plates: granseg_core::params::Plates) -> Self {
         let t = |b: usize| a.profiles[b].temperature;
         let strokes = [plates.bottom.stroke(), plates.top.stroke()];
-        let [bottom, top] = granseg_core::analysis::beyond_strokes(&a.profiles, params.h, strokes);
+        let [bottom, top] =
+            granseg_core::analysis::beyond_strokes(&granseg_core::analysis::centres(&a.profiles), params.h, strokes);
         PlateTemperatures {
             bottom: t(bottom),
             top: t(top),
