@@ -20,7 +20,7 @@ use anyhow::Result;
 use clap::Args;
 use granseg_core::analysis::fit_line;
 use granseg_core::output::{write_atomically, IN_BULK};
-use granseg_sim::sweep::{self, SweepFile, SweepObserver, SweepOptions};
+use granseg_sim::sweep::{self, SweepFile, SweepOptions};
 use granseg_sim::Summary;
 use granseg_theory::gravity::{barodiffusion_at, hydrostatic_pressure};
 use granseg_theory::temperature_ratio::chi;
@@ -229,6 +229,8 @@ fn sweep_text(lab: &Lab, e: &Estimate, a: &SimulateArgs, gammas: &[f64], samplin
          # Reduced units of each point: lengths in lambda, speeds in A omega (of its hot plate), temperatures in\n\
          # m (A omega)^2, times in the mean free time lambda/sqrt(8 T/(pi m)); so the plates' drive is the same at\n\
          # every Gamma/g and gravity = (lambda/A)/(Gamma/g) in T/(m lambda), along -y (towards the hot plate).\n\
+         # A point whose bulk holds no bin (walls only at the paper's drive: two local mean free paths at each\n\
+         # plate span the slab) is a result, \"no bulk\": it ends after the fewest blocks, its profiles kept unanalysed.\n\
          [sweep]\nseed = {seed}\ncases = [\"none\", \"I\"]\n[sweep.vary]\n\"geometry.gravity\" = [{gravities}]\n\n\
          [base]\nengine = \"md\"\ncase = \"none\"\ndim = 3\n[base.gas]\nalpha = {alpha}\n\
          [base.impurity]\nalpha0 = {alpha0}\nmu = {mu}\nomega = {omega}\n\
@@ -418,22 +420,6 @@ fn negligible_gamma(lab: &Lab, zero_g: &Point, theory: &Theory) -> Option<f64> {
     Some((theory.lambda_p * c / theory.lambda).abs() / (NEGLIGIBLE * lab.amplitude))
 }
 
-/// Progress of the points, one log line each.
-struct Log {
-    stop: crate::interrupt::Stop,
-}
-
-impl SweepObserver for Log {
-    fn point_done(&self, done: usize, running: usize, total: usize, label: &str, seconds: f64) {
-        eprintln!("[granseg] experiment point {done}/{total} ({running} running, {seconds:.1} s): {label}");
-    }
-
-    fn cancelled(&self) -> bool {
-        self.stop
-            .requested(|| eprintln!("{}", crate::interrupt::SWEEP_STOPPING))
-    }
-}
-
 /// The units line of the simulation's tables.
 fn units(lab: &Lab) -> String {
     format!(
@@ -446,7 +432,6 @@ fn units(lab: &Lab) -> String {
 }
 
 pub fn run(e: &Estimate, amplitude: f64, frequency: f64, g: f64, a: &SimulateArgs) -> Result<()> {
-    crate::sweep_cmd::check_jobs(a.jobs)?;
     for (name, v) in [
         ("hot-restitution", a.hot_restitution),
         ("cold-restitution", a.cold_restitution),
@@ -479,6 +464,13 @@ pub fn run(e: &Estimate, amplitude: f64, frequency: f64, g: f64, a: &SimulateArg
         lab.impurities,
         dir.display()
     );
+    let progress = crate::points::Points::new(
+        points.len(),
+        a.jobs,
+        false,
+        "experiment point",
+        crate::interrupt::Stop::install(crate::interrupt::SWEEP_KEPT)?,
+    );
     let report = sweep::execute(
         &points,
         &dir,
@@ -487,11 +479,11 @@ pub fn run(e: &Estimate, amplitude: f64, frequency: f64, g: f64, a: &SimulateArg
             shard: None,
             skip_merge: false,
         },
-        &Log {
-            stop: crate::interrupt::Stop::install(crate::interrupt::SWEEP_KEPT)?,
-        },
+        &progress,
     )
-    .map_err(crate::sweep_cmd::execute_error)?;
+    .map_err(crate::sweep_cmd::execute_error);
+    progress.finish();
+    let report = report?;
     if report.stopped > 0 {
         return Err(crate::Interrupted(format!(
             "interrupted: {} of {} points stopped or not started; the points in flight keep their checkpoints, and \

@@ -8,6 +8,7 @@ mod figures;
 mod interrupt;
 mod output;
 mod plot;
+mod points;
 mod reproduce;
 mod run_cmd;
 mod sweep_cmd;
@@ -85,6 +86,22 @@ impl std::fmt::Display for Interrupted {
 
 impl std::error::Error for Interrupted {}
 
+/// The outputs could not be written (a full disk, a folder made read-only while running):
+/// exit code [`UNWRITTEN`], after the result was printed.
+#[derive(Debug)]
+pub struct Unwritten(pub String);
+
+impl std::fmt::Display for Unwritten {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Unwritten {}
+
+/// The exit code of a run whose outputs could not be written: sysexits' EX_IOERR.
+pub const UNWRITTEN: u8 = 74;
+
 /// Bad input from the user: reported on one line with exit code 2.
 #[derive(Debug)]
 pub struct UsageError(pub String);
@@ -127,6 +144,10 @@ fn main() -> ExitCode {
         {
             eprintln!("error: {e:#}");
             ExitCode::from(2)
+        }
+        Err(e) if e.downcast_ref::<Unwritten>().is_some() => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(UNWRITTEN)
         }
         Err(e) if e.downcast_ref::<Interrupted>().is_some() => {
             eprintln!("{e:#}");

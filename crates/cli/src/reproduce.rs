@@ -2,14 +2,14 @@
 //! squares, MD triangles; open symbols Case I, solid Case II; dashed lines Case I, solid Case
 //! II), the data behind them, and a report of simulation against theory point by point.
 
-use crate::interrupt::{Stop, SWEEP_STOPPING};
+use crate::interrupt::Stop;
 use crate::plot::{self, Figure, Line, Marker};
 use anyhow::Result;
 use base64::Engine as _;
 use clap::Args;
 use granseg_core::grid::{linspace, logspace};
 use granseg_core::Engine;
-use granseg_sim::sweep::{self, SweepFile, SweepObserver, SweepOptions};
+use granseg_sim::sweep::{self, SweepFile, SweepOptions};
 use granseg_theory::{chi, lambda, marginal_mu, number_text, Case, Dim, MarginalScan, Mechanics};
 use plotters::style::RGBColor;
 use std::fmt::Write as _;
@@ -32,7 +32,7 @@ pub struct ReproduceArgs {
     #[arg(long, hide = true, conflicts_with = "quick")]
     pub smoke: bool,
     /// Points run at the same time, in [1, 1024] (default: all cores).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true, value_parser = crate::values::count_in(granseg_sim::sweep::MOST_JOBS))]
     pub jobs: Option<usize>,
 }
 
@@ -263,21 +263,6 @@ fn with_error(value: Option<f64>, err: Option<f64>) -> (f64, f64) {
     (value.unwrap_or(f64::NAN), err.unwrap_or(f64::NAN))
 }
 
-/// Log lines per point; stops the sweep when a signal asks to.
-struct Log {
-    stop: Stop,
-}
-
-impl SweepObserver for Log {
-    fn point_done(&self, done: usize, running: usize, total: usize, label: &str, seconds: f64) {
-        eprintln!("[granseg] point {done}/{total} ({running} running, {seconds:.1} s): {label}");
-    }
-
-    fn cancelled(&self) -> bool {
-        self.stop.requested(|| eprintln!("{SWEEP_STOPPING}"))
-    }
-}
-
 const PAPER_COLORS: [RGBColor; 4] = [
     RGBColor(0, 0, 0),
     RGBColor(0, 0, 200),
@@ -406,7 +391,6 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     } else {
         Level::Quick
     };
-    crate::sweep_cmd::check_jobs(args.jobs)?;
     let start = std::time::Instant::now();
     let p = match (level, args.smoke) {
         (Level::Full, true) => at_smoke_size(plan(level)),
@@ -440,6 +424,13 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         sweep_points.len(),
         out.join("sweep").display()
     );
+    let progress = crate::points::Points::new(
+        sweep_points.len(),
+        args.jobs,
+        false,
+        "point",
+        Stop::install(crate::interrupt::SWEEP_KEPT)?,
+    );
     let report = sweep::execute(
         &sweep_points,
         &out.join("sweep"),
@@ -448,11 +439,11 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
             shard: None,
             skip_merge: false,
         },
-        &Log {
-            stop: Stop::install(crate::interrupt::SWEEP_KEPT)?,
-        },
+        &progress,
     )
-    .map_err(crate::sweep_cmd::execute_error)?;
+    .map_err(crate::sweep_cmd::execute_error);
+    progress.finish();
+    let report = report?;
     if report.stopped > 0 {
         return Err(crate::Interrupted(format!(
             "interrupted: {} of {} simulation points stopped or not started; the points in flight keep \

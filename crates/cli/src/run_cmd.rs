@@ -1,7 +1,7 @@
 //! `granseg run input.toml --out DIR`: one simulation, its profiles and its summary.
 
 use crate::interrupt::Stop;
-use crate::{Interrupted, UsageError};
+use crate::{Interrupted, Unwritten, UsageError};
 use anyhow::Result;
 use clap::Args;
 use granseg_core::{output, Config, Parameters};
@@ -89,7 +89,12 @@ the current tenth of the warmup or sampling block (exit code 130; twice quits at
 stopped between the rounds of the Case II calibration keeps nothing of it. The same command
 then resumes the run and ends with the numbers of an uninterrupted one. A finished run removes
 the checkpoint; a checkpoint of another input in DIR is an error. SIGHUP is not caught, so
-nohup keeps a run going.";
+nohup keeps a run going.
+
+Exit codes: 0 done; 2 bad input (nothing is run or written); 74 the outputs could not be
+written (a full disk: the numbers are printed first, DIR is left as it was, and the checkpoint,
+if it could be saved, holds the finished run for the same command to write); 130
+interrupted; 1 any other failure.";
 
 #[derive(Debug, Args)]
 #[command(after_long_help = RUN_HELP)]
@@ -99,8 +104,8 @@ pub struct RunArgs {
     /// Output folder, created if missing: profiles.csv and summary.json.
     #[arg(long, default_value = "granseg-out")]
     pub out: PathBuf,
-    /// Worker threads (default: all cores); the results do not depend on it.
-    #[arg(long)]
+    /// Worker threads, in [1, 1024] (default: all cores); the results do not depend on it.
+    #[arg(long, allow_hyphen_values = true, value_parser = crate::values::count_in(1024))]
     pub threads: Option<usize>,
     /// No progress bar and no log lines.
     #[arg(long)]
@@ -110,7 +115,7 @@ pub struct RunArgs {
 /// Read and validate an input file; every failure is a usage error (exit code 2).
 pub fn load(path: &Path) -> Result<Parameters> {
     let name = path.display();
-    let text = std::fs::read_to_string(path).map_err(|e| UsageError(format!("{name}: {e}")))?;
+    let text = crate::output::read_input(path)?;
     let config = Config::from_toml(&text).map_err(|e| UsageError(format!("{name}: {e}")))?;
     Parameters::new(&config).map_err(|e| UsageError(format!("{name}: {e}")).into())
 }
@@ -204,20 +209,16 @@ impl Observer for Reporter {
 pub fn run(args: &RunArgs) -> Result<()> {
     let params = load(&args.input)?;
     if let Some(t) = args.threads {
-        if t == 0 {
-            return Err(UsageError("--threads = 0 is outside the allowed range [1, inf)".into()).into());
-        }
         rayon::ThreadPoolBuilder::new().num_threads(t).build_global().ok();
     }
     refuse_a_sweep_folder(&args.out)?;
-    let fresh = crate::output::create_out(&args.out)?;
     // Held to the end: no other run writes this folder meanwhile.
-    let lock = lock_out(&args.out, fresh)?;
+    let (_lock, fresh) = take_out(&args.out)?;
     let checkpoint = Checkpoint::at(args.out.join(CHECKPOINT));
     let prepared = match granseg_sim::Run::with_checkpoint(&params, checkpoint.clone()) {
         Ok(prepared) => prepared,
         Err(e) => {
-            drop(lock);
+            // Removed under the lock: nobody else can be using a folder this process made.
             if fresh {
                 std::fs::remove_dir(&args.out).ok();
             }
@@ -225,11 +226,11 @@ pub fn run(args: &RunArgs) -> Result<()> {
         }
     };
     let kept = format!(
-        "{} holds the run up to its last save (at most a minute before; nothing if there was none yet), \
-         and the same command goes on from it",
+        "{} holds the run up to its last save (at most a minute before), and the same command goes on from it",
         checkpoint.path().display()
     );
-    let reporter = Reporter::new(args.quiet, Stop::install(&kept)?);
+    let stop = Stop::install_for_run(&kept, checkpoint.path(), fresh.then_some(args.out.as_path()))?;
+    let reporter = Reporter::new(args.quiet, stop);
     if !args.quiet {
         let text = std::fs::read_to_string(&args.input).unwrap_or_default();
         reporter.message(&format!("input {}: {}", args.input.display(), compact(&text)));
@@ -301,6 +302,9 @@ pub fn run(args: &RunArgs) -> Result<()> {
             return Err(other.into());
         }
     };
+    // The result reaches the terminal first: a disk that fails the files keeps no number
+    // from the user.
+    print_summary(&outcome.summary);
     if let Err(e) = outcome.write(&args.out, &params) {
         let path = checkpoint.path().display();
         let then = match (outcome.kept, checkpoint.path().exists()) {
@@ -308,12 +312,19 @@ pub fn run(args: &RunArgs) -> Result<()> {
             (false, true) => format!(
                 "{path} holds an earlier stage (the last save failed too): make room and the same command goes on from it"
             ),
-            (false, false) => "no checkpoint could be kept either: the run must be done again".into(),
+            (false, false) => {
+                if fresh {
+                    // Nothing of this run is in it (a failed set leaves nothing behind).
+                    std::fs::remove_dir(&args.out).ok();
+                }
+                "no checkpoint could be kept either: the run must be done again (its numbers are above)".into()
+            }
         };
-        return Err(anyhow::anyhow!("{e}; none of the outputs was written, and {then}"));
+        return Err(Unwritten(format!("{e}; none of the outputs was written, and {then}")).into());
     }
     checkpoint.remove()?;
-    print_summary(&outcome.summary, &args.out);
+    let out = args.out.display();
+    println!("wrote   {out}/profiles.csv, {out}/summary.json");
     Ok(())
 }
 
@@ -366,24 +377,31 @@ fn refuse_a_sweep_folder(out: &Path) -> Result<()> {
     Ok(())
 }
 
-/// The lock of the run's folder, or a usage error if another process holds it (a folder just
-/// created for this run is removed again).
-fn lock_out(out: &Path, fresh: bool) -> Result<output::Lock> {
-    let failed = |why: String| {
-        if fresh {
-            std::fs::remove_dir(out).ok();
+/// The run's folder, created if missing, and its lock; whether this process created it. A
+/// folder another process holds is a usage error, and is left as it is (this process never
+/// removes what it did not create). A folder removed between its creation and the lock (by
+/// a run that made it and failed) is made again.
+fn take_out(out: &Path) -> Result<(output::Lock, bool)> {
+    for _ in 0..10 {
+        let fresh = crate::output::create_out(out)?;
+        match output::Lock::folder(out) {
+            Ok(Some(lock)) => return Ok((lock, fresh)),
+            Ok(None) => {
+                return Err(UsageError(format!(
+                "--out = {}: another granseg run is writing this folder: wait for it to end, or give another folder",
+                out.display()
+            ))
+                .into())
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => continue,
+            Err(e) => return Err(UsageError(format!("--out = {}: {e}", out.display())).into()),
         }
-        UsageError(why)
-    };
-    match output::Lock::folder(out) {
-        Ok(Some(lock)) => Ok(lock),
-        Ok(None) => Err(failed(format!(
-            "--out = {}: another granseg run is writing this folder: wait for it to end, or give another folder",
-            out.display()
-        ))
-        .into()),
-        Err(e) => Err(failed(format!("--out = {}: {e}", out.display())).into()),
     }
+    Err(UsageError(format!(
+        "--out = {}: the folder was removed again and again while this run tried to lock it",
+        out.display()
+    ))
+    .into())
 }
 
 /// A warning if `out` holds the results of another input (its summary.json's resolved input
@@ -400,7 +418,8 @@ fn other_results(out: &Path, params: &granseg_core::Parameters) -> Option<String
     })
 }
 
-fn print_summary(s: &Summary, out: &Path) {
+/// The run's numbers on stdout, its warnings on stderr.
+fn print_summary(s: &Summary) {
     // A value the run could not give (an error bar of too short a run) prints as "-".
     let show = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.5}"));
     let num = |v: Option<f64>| v.unwrap_or(f64::NAN);
@@ -457,7 +476,6 @@ fn print_summary(s: &Summary, out: &Path) {
         num(rate),
         num(s.collisions_per_second)
     );
-    println!("wrote   {}/profiles.csv, {}/summary.json", out.display(), out.display());
     for warning in &s.warnings {
         eprintln!("warning: {warning}");
     }

@@ -1,12 +1,10 @@
 //! `granseg sweep sweep.toml --out DIR`: many runs, in parallel, resumable.
 
-use crate::interrupt::{Stop, SWEEP_STOPPING};
+use crate::interrupt::Stop;
 use crate::{Interrupted, UsageError};
 use anyhow::Result;
 use clap::Args;
-use granseg_sim::sweep::{self, SweepFile, SweepObserver, SweepOptions};
-use indicatif::{ProgressBar, ProgressStyle};
-use std::io::IsTerminal;
+use granseg_sim::sweep::{self, SweepFile, SweepOptions};
 use std::path::PathBuf;
 
 pub const SWEEP_HELP: &str = "\
@@ -37,7 +35,7 @@ pub struct SweepArgs {
     #[arg(long, default_value = "granseg-sweep")]
     pub out: PathBuf,
     /// Points run at the same time, in [1, 1024] (default: all cores); results do not depend on it.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true, value_parser = crate::values::count_in(granseg_sim::sweep::MOST_JOBS))]
     pub jobs: Option<usize>,
     /// Run only shard I of N (points with index = I mod N), e.g. 0/4.
     #[arg(long)]
@@ -60,53 +58,19 @@ fn parse_shard(text: &str) -> Result<(usize, usize)> {
     Ok((i, n))
 }
 
-struct Reporter {
-    bar: Option<ProgressBar>,
-    quiet: bool,
-    stop: Stop,
-}
-
-impl SweepObserver for Reporter {
-    /// Whether a signal asked to stop; the first time, says so.
-    fn cancelled(&self) -> bool {
-        self.stop.requested(|| match &self.bar {
-            Some(bar) => bar.println(SWEEP_STOPPING),
-            None => eprintln!("{SWEEP_STOPPING}"),
-        })
-    }
-
-    fn point_done(&self, done: usize, running: usize, total: usize, label: &str, seconds: f64) {
-        if let Some(bar) = &self.bar {
-            bar.set_length(total as u64);
-            bar.set_position(done as u64);
-            bar.set_message(format!("{running} running"));
-        } else if !self.quiet {
-            eprintln!("[granseg] point {done}/{total} ({running} running, {seconds:.1} s): {label}");
-        }
-    }
-}
-
 pub fn run(args: &SweepArgs) -> Result<()> {
     let name = args.input.display();
-    let text = std::fs::read_to_string(&args.input).map_err(|e| UsageError(format!("{name}: {e}")))?;
+    let text = crate::output::read_input(&args.input)?;
     let file = SweepFile::from_toml(&text).map_err(|e| UsageError(format!("{name}: {e}")))?;
     let points = file.points().map_err(|e| UsageError(format!("{name}: {e}")))?;
     let shard = args.shard.as_deref().map(parse_shard).transpose()?;
-    check_jobs(args.jobs)?;
-    let bar = (!args.quiet && std::io::stderr().is_terminal()).then(|| {
-        let bar = ProgressBar::new(points.len() as u64);
-        bar.set_style(
-            ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} points, {msg}, eta {eta}")
-                .expect("valid template")
-                .progress_chars("=> "),
-        );
-        bar
-    });
-    let reporter = Reporter {
-        bar,
-        quiet: args.quiet,
-        stop: Stop::install(crate::interrupt::SWEEP_KEPT)?,
-    };
+    let reporter = crate::points::Points::new(
+        points.len(),
+        args.jobs,
+        args.quiet,
+        "point",
+        Stop::install(crate::interrupt::SWEEP_KEPT)?,
+    );
     let ranks = Ranks::start();
     if ranks.size > 1 && shard.is_some() {
         return Err(UsageError("--shard cannot be combined with mpirun: the ranks are the shards".into()).into());
@@ -119,6 +83,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
             eprintln!("{warning} (in the sweep's points)");
         }
     }
+    sweep::check_memory(&points, args.jobs).map_err(|e| UsageError(e.0))?;
     sweep::refuse_other_versions(&points, &args.out).map_err(|e| UsageError(e.0))?;
     crate::output::create_out(&args.out)?;
     if ranks.rank == 0 {
@@ -134,9 +99,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         skip_merge: ranks.size > 1,
     };
     let mut report = sweep::execute(&points, &args.out, options, &reporter).map_err(execute_error)?;
-    if let Some(bar) = &reporter.bar {
-        bar.finish_and_clear();
-    }
+    reporter.finish();
     ranks.barrier();
     let stopped = report.stopped;
     if ranks.size > 1 {
@@ -238,16 +201,5 @@ pub fn execute_error(e: Box<dyn std::error::Error + Send + Sync>) -> anyhow::Err
     match e.downcast::<sweep::SweepError>() {
         Ok(refused) => UsageError(refused.0).into(),
         Err(e) => anyhow::anyhow!("{e}"),
-    }
-}
-
-/// `--jobs`, if given, in [1, MOST_JOBS].
-pub fn check_jobs(jobs: Option<usize>) -> Result<(), UsageError> {
-    match jobs {
-        Some(j) if !(1..=sweep::MOST_JOBS).contains(&j) => Err(UsageError(format!(
-            "--jobs = {j} is outside the allowed range [1, {}]",
-            sweep::MOST_JOBS
-        ))),
-        _ => Ok(()),
     }
 }

@@ -169,72 +169,117 @@ impl Table {
             Format::Csv => self.write_csv(out, command, units),
             Format::Json => {
                 let rows = Value::from(self.json_rows());
-                write_json_document(out, &self.title, command, units, "rows", rows)
+                write_json_document(out, &self.title, command, units, "rows", &rows)
             }
         }
     }
 
     fn write_text(&self, out: &mut dyn Write) -> std::io::Result<()> {
-        let cells: Vec<Vec<String>> = self.rows.iter().map(|r| r.iter().map(Cell::short).collect()).collect();
-        let widths: Vec<usize> = self
-            .columns
-            .iter()
-            .enumerate()
-            .map(|(i, c)| cells.iter().map(|r| r[i].len()).chain([c.len()]).max().unwrap_or(0))
-            .collect();
-        writeln!(out, "# {}", self.title)?;
-        let line = |items: Vec<&str>| -> String {
-            items
-                .iter()
-                .zip(&widths)
-                .map(|(s, w)| format!("{s:>w$}"))
-                .collect::<Vec<_>>()
-                .join("  ")
-        };
-        writeln!(out, "{}", line(self.columns.clone()))?;
-        for row in &cells {
-            writeln!(out, "{}", line(row.iter().map(String::as_str).collect()))?;
-        }
-        Ok(())
+        write_text_rows(out, &self.title, &self.columns, || self.rows.iter().cloned())
     }
 
     fn write_csv(&self, out: &mut dyn Write, command: &str, units: &str) -> std::io::Result<()> {
-        writeln!(out, "# {}", self.title)?;
-        writeln!(
+        write_csv_rows(
             out,
-            "# granseg {} (kinetic theory of VGK14, PRE 89, 052206)",
-            env!("CARGO_PKG_VERSION")
-        )?;
-        writeln!(out, "# command: {command}")?;
-        writeln!(out, "# units: {units}")?;
-        let mut writer = csv::Writer::from_writer(out);
-        writer.write_record(&self.columns)?;
-        for row in &self.rows {
-            writer.write_record(row.iter().map(Cell::exact))?;
-        }
-        writer.flush()
+            &self.title,
+            &self.columns,
+            self.rows.iter().cloned(),
+            command,
+            units,
+        )
     }
 }
 
+/// Write a table whose rows are made as they are written (`rows` gives them afresh each time
+/// it is called: the aligned text format reads them twice, for the widths and then to write),
+/// so that no table of cells is held whatever its length. JSON is for [`Table::write`] and
+/// [`write_json_document`].
+pub fn write_rows<I: Iterator<Item = Vec<Cell>>>(
+    out: &mut dyn Write,
+    format: Format,
+    title: &str,
+    columns: &[&str],
+    rows: impl Fn() -> I,
+    command: &str,
+    units: &str,
+) -> std::io::Result<()> {
+    match format {
+        Format::Csv => write_csv_rows(out, title, columns, rows(), command, units),
+        Format::Table | Format::Json => write_text_rows(out, title, columns, rows),
+    }
+}
+
+fn write_text_rows<I: Iterator<Item = Vec<Cell>>>(
+    out: &mut dyn Write,
+    title: &str,
+    columns: &[&str],
+    rows: impl Fn() -> I,
+) -> std::io::Result<()> {
+    let mut widths: Vec<usize> = columns.iter().map(|c| c.len()).collect();
+    for row in rows() {
+        for (w, cell) in widths.iter_mut().zip(&row) {
+            *w = (*w).max(cell.short().len());
+        }
+    }
+    writeln!(out, "# {title}")?;
+    let line = |items: &mut dyn Iterator<Item = String>| -> String {
+        items
+            .zip(&widths)
+            .map(|(s, w)| format!("{s:>w$}"))
+            .collect::<Vec<_>>()
+            .join("  ")
+    };
+    writeln!(out, "{}", line(&mut columns.iter().map(|c| c.to_string())))?;
+    for row in rows() {
+        writeln!(out, "{}", line(&mut row.iter().map(Cell::short)))?;
+    }
+    Ok(())
+}
+
+fn write_csv_rows(
+    out: &mut dyn Write,
+    title: &str,
+    columns: &[&str],
+    rows: impl Iterator<Item = Vec<Cell>>,
+    command: &str,
+    units: &str,
+) -> std::io::Result<()> {
+    writeln!(out, "# {title}")?;
+    writeln!(
+        out,
+        "# granseg {} (kinetic theory of VGK14, PRE 89, 052206)",
+        env!("CARGO_PKG_VERSION")
+    )?;
+    writeln!(out, "# command: {command}")?;
+    writeln!(out, "# units: {units}")?;
+    let mut writer = csv::Writer::from_writer(out);
+    writer.write_record(columns)?;
+    for row in rows {
+        writer.write_record(row.iter().map(Cell::exact))?;
+    }
+    writer.flush()
+}
+
 /// A theory result as JSON: what the CSV header lines say (title, version, source, command,
-/// units),
-/// then the data under `key`.
+/// units), then the data under `key`, serialised as it is written (no document is built).
 pub fn write_json_document(
     out: &mut dyn Write,
     title: &str,
     command: &str,
     units: &str,
     key: &str,
-    data: Value,
+    data: &impl serde::Serialize,
 ) -> std::io::Result<()> {
-    let mut document = Map::new();
-    document.insert("title".into(), title.into());
-    document.insert("granseg_version".into(), env!("CARGO_PKG_VERSION").into());
-    document.insert("source".into(), "kinetic theory of VGK14, PRE 89, 052206".into());
-    document.insert("command".into(), command.into());
-    document.insert("units".into(), units.into());
-    document.insert(key.into(), data);
-    serde_json::to_writer_pretty(&mut *out, &document)?;
+    use serde::ser::{SerializeMap, Serializer};
+    let mut serializer = serde_json::Serializer::pretty(&mut *out);
+    let mut document = serializer.serialize_map(None)?;
+    document.serialize_entry("title", title)?;
+    document.serialize_entry("granseg_version", env!("CARGO_PKG_VERSION"))?;
+    document.serialize_entry("source", "kinetic theory of VGK14, PRE 89, 052206")?;
+    document.serialize_entry("command", command)?;
+    document.serialize_entry("units", units)?;
+    document.serialize_entry(key, data)?;
+    document.end()?;
     writeln!(out)
 }
 

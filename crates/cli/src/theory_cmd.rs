@@ -241,15 +241,22 @@ fn write_one(out: &mut dyn Write, table: &Table, format: Format, command: &str) 
     Ok(())
 }
 
-/// A product of lists of these lengths must fit a table (`values::MOST_VALUES` rows).
-fn check_rows(lengths: &[usize]) -> Result<()> {
-    let rows = lengths
+/// A table of one row per combination of these factors (an option and how many values it
+/// gives) must fit `values::MOST_VALUES` rows; the error names the factors that multiply.
+fn check_rows(factors: &[(&str, usize)]) -> Result<()> {
+    let rows = factors
         .iter()
-        .try_fold(1usize, |n, &k| n.checked_mul(k))
+        .try_fold(1usize, |n, &(_, k)| n.checked_mul(k))
         .unwrap_or(usize::MAX);
     if rows > values::MOST_VALUES {
+        let product: Vec<String> = factors
+            .iter()
+            .filter(|(_, k)| *k > 1)
+            .map(|(name, k)| format!("{k} {name}"))
+            .collect();
         return Err(UsageError(format!(
-            "the product of the lists holds {rows} rows, above the {} a table may hold",
+            "the table would hold {rows} rows ({}), above the {} a table may hold: lower one of them",
+            product.join(" x "),
             values::MOST_VALUES
         ))
         .into());
@@ -257,16 +264,21 @@ fn check_rows(lengths: &[usize]) -> Result<()> {
     Ok(())
 }
 
+/// The factors of a table of `p`'s points: one per option's values, and the cases.
+fn point_factors(p: &PointArgs) -> [(&'static str, usize); 5] {
+    [
+        ("--alpha", p.alpha.len()),
+        ("--alpha0", p.alpha0.len()),
+        ("--mu", p.mu.len()),
+        ("--omega", p.omega.len()),
+        ("cases (--case)", p.common.case.cases().len()),
+    ]
+}
+
 /// Every (mechanics, case) of the product of the parameter lists.
 pub fn points(p: &PointArgs) -> Result<Vec<(Mechanics, Case)>> {
     let dim = p.common.dim();
-    check_rows(&[
-        p.alpha.len(),
-        p.alpha0.len(),
-        p.mu.len(),
-        p.omega.len(),
-        p.common.case.cases().len(),
-    ])?;
+    check_rows(&point_factors(p))?;
     let mut out = Vec::new();
     for &alpha in p.alpha.iter() {
         for &alpha0 in p.alpha0.iter() {
@@ -382,10 +394,10 @@ pub fn coefficient_table(p: &PointArgs, thermostat: Thermostat) -> Result<Table>
 
 pub fn marginal_table(a: &MarginalArgs) -> Result<Table> {
     check_rows(&[
-        a.alpha.len(),
-        a.alpha0.len(),
-        a.omega.len(),
-        a.common.case.cases().len(),
+        ("--alpha", a.alpha.len()),
+        ("--alpha0", a.alpha0.len()),
+        ("--omega", a.omega.len()),
+        ("cases (--case)", a.common.case.cases().len()),
     ])?;
     let scan = MarginalScan::new(a.mu_min, a.mu_max, a.points)?;
     let title = format!(
@@ -499,14 +511,9 @@ fn profile_data(p: &ProfileArgs) -> Result<Vec<ProfileData>> {
     let geometry = LtuProfile::new(p.t_ratio, p.h)?;
     // One row per position and point: bounded as every table, before anything is computed.
     let q = &p.point;
-    check_rows(&[
-        p.points as usize,
-        q.alpha.len(),
-        q.alpha0.len(),
-        q.mu.len(),
-        q.omega.len(),
-        q.common.case.cases().len(),
-    ])?;
+    let mut factors = vec![("positions (--points)", p.points as usize)];
+    factors.extend(point_factors(q));
+    check_rows(&factors)?;
     let y = granseg_core::grid::linspace(-0.5 * p.h, 0.5 * p.h, p.points as usize);
     let mut out = Vec::new();
     for (m, case) in points(&p.point)? {
@@ -533,6 +540,8 @@ fn profile_data(p: &ProfileArgs) -> Result<Vec<ProfileData>> {
     Ok(out)
 }
 
+/// The profile table, written row by row from the profiles (whatever `--points`, no table of
+/// cells is held: a row costs the six numbers of `ProfileData`).
 fn profile(out: &mut dyn Write, p: &ProfileArgs, command: &str) -> Result<()> {
     let data = profile_data(p)?;
     let title = format!(
@@ -540,69 +549,99 @@ fn profile(out: &mut dyn Write, p: &ProfileArgs, command: &str) -> Result<()> {
         p.t_ratio, p.h
     );
     if p.point.common.format == Format::Json {
-        let objects: Vec<serde_json::Value> = data.iter().map(profile_json).collect();
+        let objects: Vec<ProfileJson> = data.iter().map(ProfileJson::of).collect();
         let title = title.replace(
             "(noise_or_flow: xi^2 for Case I, u_x for Case II)",
             "(noise_intensity: xi^2 for Case I, flow_velocity: u_x for Case II)",
         );
-        write_json_document(out, &title, command, PROFILE_UNITS, "rows", objects.into())?;
+        write_json_document(out, &title, command, PROFILE_UNITS, "rows", &objects)?;
         return Ok(());
     }
-    let mut t = Table::new(
-        title,
-        columns(&[
-            "chi",
-            "lambda",
-            "y",
-            "temperature",
-            "density",
-            "impurity_fraction",
-            "noise_or_flow",
-            "pressure",
-            "wall_speed_difference",
-        ]),
-    );
-    for d in &data {
-        for i in 0..d.y.len() {
-            let mut row = key_cells(&d.m, d.case);
-            row.extend(
-                [
-                    d.chi,
-                    d.lambda,
-                    d.y[i],
-                    d.temperature[i],
-                    d.density[i],
-                    d.impurity_fraction[i],
-                    d.forcing[i],
-                    d.pressure,
-                ]
-                .map(Cell::from),
-            );
-            // Case II only (the walls of Case I are at rest): empty in CSV, "-" in the table.
-            row.push(Cell::from(d.wall_speed_difference));
-            t.push(row);
-        }
-    }
-    t.write(out, p.point.common.format, command, PROFILE_UNITS)?;
+    let columns = columns(&[
+        "chi",
+        "lambda",
+        "y",
+        "temperature",
+        "density",
+        "impurity_fraction",
+        "noise_or_flow",
+        "pressure",
+        "wall_speed_difference",
+    ]);
+    let rows = || {
+        data.iter().flat_map(|d| {
+            (0..d.y.len()).map(move |i| {
+                let mut row = key_cells(&d.m, d.case);
+                row.extend(
+                    [
+                        d.chi,
+                        d.lambda,
+                        d.y[i],
+                        d.temperature[i],
+                        d.density[i],
+                        d.impurity_fraction[i],
+                        d.forcing[i],
+                        d.pressure,
+                    ]
+                    .map(Cell::from),
+                );
+                // Case II only (the walls of Case I are at rest): empty in CSV, "-" in the table.
+                row.push(Cell::from(d.wall_speed_difference));
+                row
+            })
+        })
+    };
+    let format = p.point.common.format;
+    crate::table::write_rows(out, format, &title, &columns, rows, command, PROFILE_UNITS)?;
     Ok(())
 }
 
-fn profile_json(d: &ProfileData) -> serde_json::Value {
-    let forcing_key = match d.case {
-        Case::I => "noise_intensity",
-        Case::II => "flow_velocity",
-    };
-    let mut object = serde_json::json!({
-        "alpha": d.m.alpha, "alpha0": d.m.alpha0, "mu": d.m.mu, "omega": d.m.omega,
-        "dim": d.m.dim.get(), "case": d.case.name(),
-        "chi": Cell::from(d.chi).to_json(), "lambda": Cell::from(d.lambda).to_json(),
-        "pressure": d.pressure,
-        "wall_speed_difference": d.wall_speed_difference,
-        "y": d.y, "temperature": d.temperature, "density": d.density,
-        "impurity_fraction": d.impurity_fraction,
-    });
-    object[forcing_key] = serde_json::json!(d.forcing);
-    object
+/// One profile in the JSON output: the point, its numbers, and every field along y (the
+/// Case I noise intensity, or the Case II flow velocity).
+#[derive(serde::Serialize)]
+struct ProfileJson<'a> {
+    alpha: f64,
+    alpha0: f64,
+    mu: f64,
+    omega: f64,
+    dim: u32,
+    case: &'static str,
+    chi: Option<f64>,
+    lambda: Option<f64>,
+    pressure: f64,
+    wall_speed_difference: Option<f64>,
+    y: &'a [f64],
+    temperature: &'a [f64],
+    density: &'a [f64],
+    impurity_fraction: &'a [f64],
+    #[serde(skip_serializing_if = "Option::is_none")]
+    noise_intensity: Option<&'a [f64]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    flow_velocity: Option<&'a [f64]>,
+}
+
+impl<'a> ProfileJson<'a> {
+    fn of(d: &'a ProfileData) -> Self {
+        let finite = |x: f64| x.is_finite().then_some(x);
+        ProfileJson {
+            alpha: d.m.alpha,
+            alpha0: d.m.alpha0,
+            mu: d.m.mu,
+            omega: d.m.omega,
+            dim: d.m.dim.get(),
+            case: d.case.name(),
+            chi: finite(d.chi),
+            lambda: finite(d.lambda),
+            pressure: d.pressure,
+            wall_speed_difference: d.wall_speed_difference,
+            y: &d.y,
+            temperature: &d.temperature,
+            density: &d.density,
+            impurity_fraction: &d.impurity_fraction,
+            noise_intensity: (d.case == Case::I).then_some(&d.forcing[..]),
+            flow_velocity: (d.case == Case::II).then_some(&d.forcing[..]),
+        }
+    }
 }
 
 fn run_figures(out: &mut dyn Write, f: &FiguresArgs, command: &str) -> Result<()> {
@@ -622,7 +661,7 @@ fn run_figures(out: &mut dyn Write, f: &FiguresArgs, command: &str) -> Result<()
                 .map(|(stem, t)| (stem.to_string(), serde_json::Value::from(t.json_rows())))
                 .collect();
             let title = "the theory lines of Figs. 1-4: one array of rows per table (the CSV files of --out)";
-            write_json_document(out, title, command, UNITS, "tables", object.into())?;
+            write_json_document(out, title, command, UNITS, "tables", &object)?;
         }
         format => {
             for (i, (_, table)) in tables.iter().enumerate() {

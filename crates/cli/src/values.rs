@@ -26,6 +26,16 @@ fn parse_number(name: &str, text: &str) -> Result<f64, String> {
 
 pub use granseg_core::grid::MOST_VALUES;
 
+/// A parser of a whole-number option in [1, `most`] (`--threads`, `--jobs`): `-1`, `0` or
+/// `2.5` are out of range or not whole, said so with the range.
+pub fn count_in(most: usize) -> impl Fn(&str) -> Result<usize, String> + Clone + Send + Sync + 'static {
+    move |text| match text.trim().parse::<i128>() {
+        Ok(n) if (1..=most as i128).contains(&n) => Ok(n as usize),
+        Ok(_) => Err(format!("outside the allowed range [1, {most}]")),
+        Err(_) => Err(format!("not a whole number (allowed: [1, {most}])")),
+    }
+}
+
 fn parse_range(name: &str, text: &str) -> Result<Vec<f64>, String> {
     granseg_core::grid::parse_range(text).map_err(|why| format!("{name} range '{text}': {why}"))
 }

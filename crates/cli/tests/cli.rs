@@ -227,7 +227,7 @@ const BAD_INPUT: [(&[&str], &str); 18] = [
             "--omega",
             "1:2:10",
         ],
-        "the product of the lists holds 20000000 rows, above the 1000000 a table may hold",
+        "the table would hold 20000000 rows (1000 --alpha x 1000 --mu x 10 --omega x 2 cases (--case)), above the 1000000 a table may hold",
     ),
     (
         &[
@@ -240,7 +240,7 @@ const BAD_INPUT: [(&[&str], &str); 18] = [
             "--omega",
             "1,2",
         ],
-        "holds 4000000 rows",
+        "would hold 4000000 rows",
     ),
     (
         &["theory", "lambda", "--case", "III"],

@@ -159,14 +159,22 @@ fn a_sweep_leaves_a_held_point_to_its_holder() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-/// A second SIGINT (or SIGTERM) quits at once with exit code 130, and says what was kept.
+/// A second SIGINT (or SIGTERM) quits at once with exit code 130 and says what was kept:
+/// before the first save, nothing, and the folder the run created is removed. The second
+/// signal is sent only once the run has said it saw the first (two signals sent together
+/// may reach the process as one); the first once the run is inside its first stretch (a
+/// tenth of a warmup of 10^5 collisions per particle, minutes long), which cannot end in
+/// between.
 #[test]
 fn a_second_interrupt_says_what_was_kept() {
     use std::io::{BufRead, BufReader};
     let dir = scratch("twice");
     let run_input = dir.join("in.toml");
-    // Tenths of the warmup of ~0.5 s: the second signal comes before the first stops the run.
-    std::fs::write(&run_input, input(20000, 100000).replace("warmup = 2", "warmup = 1000")).unwrap();
+    std::fs::write(
+        &run_input,
+        input(20000, 100000).replace("warmup = 2", "warmup = 100000"),
+    )
+    .unwrap();
     let out = dir.join("out");
     let mut child = Command::new(env!("CARGO_BIN_EXE_granseg"))
         .args(["run", run_input.to_str().unwrap(), "--out", out.to_str().unwrap()])
@@ -175,29 +183,204 @@ fn a_second_interrupt_says_what_was_kept() {
         .spawn()
         .unwrap();
     let mut log = BufReader::new(child.stderr.take().unwrap()).lines();
-    // The handlers are installed once the input is echoed.
-    for line in log.by_ref() {
-        if line.unwrap().contains("input ") {
-            break;
-        }
-    }
-    for _ in 0..2 {
+    let interrupt = || {
         let sent = Command::new("kill")
             .args(["-INT", &child.id().to_string()])
             .status()
             .unwrap();
         assert!(sent.success());
-        std::thread::sleep(Duration::from_millis(20));
+    };
+    let mut said = Vec::new();
+    // The first signal once the run is inside its first stretch (it says so after its
+    // first check), the second once the run says it saw the first.
+    for (wait_for, then) in [("warming up", &interrupt), ("interrupted: stopping", &interrupt)] {
+        for line in log.by_ref() {
+            let line = line.unwrap();
+            said.push(line.clone());
+            if line.contains(wait_for) {
+                break;
+            }
+        }
+        then();
     }
-    let rest: Vec<String> = log.map(Result::unwrap).collect();
-    assert_eq!(child.wait().unwrap().code(), Some(130), "{rest:?}");
-    let said = rest.join("\n");
-    assert!(said.contains("interrupted again: quit at once;"), "{said}");
+    said.extend(log.map(Result::unwrap));
+    assert_eq!(child.wait().unwrap().code(), Some(130), "{said:?}");
+    let said = said.join("\n");
     assert!(
-        said.contains("checkpoint.bin holds the run up to its last save"),
+        said.contains("interrupted again: quit at once; nothing was kept (no checkpoint had been saved yet)"),
         "{said}"
     );
+    assert!(!out.exists(), "the folder it made is removed: {said}");
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `starters` processes released at one instant (they wait for a file to appear, then run
+/// `granseg args`); their outputs.
+fn released_together(dir: &Path, starters: usize, args: &[&str]) -> Vec<Output> {
+    let go = dir.join("go");
+    let children: Vec<_> = (0..starters)
+        .map(|_| {
+            let script = format!(
+                "while [ ! -e '{}' ]; do sleep 0.001; done; exec \"$0\" \"$@\"",
+                go.display()
+            );
+            Command::new("sh")
+                .arg("-c")
+                .arg(script)
+                .arg(env!("CARGO_BIN_EXE_granseg"))
+                .args(args)
+                .stdout(Stdio::piped())
+                .stderr(Stdio::piped())
+                .spawn()
+                .unwrap()
+        })
+        .collect();
+    std::thread::sleep(Duration::from_millis(300));
+    File::create(&go).unwrap();
+    let outputs = children.into_iter().map(|c| c.wait_with_output().unwrap()).collect();
+    std::fs::remove_file(&go).unwrap();
+    outputs
+}
+
+/// Eight runs started at one instant into one folder, new or existing: exactly one writes
+/// (exit 0, its outputs whole and its own), the others are refused with exit 2 and remove
+/// nothing. (A folder's freshness was decided before its creation, so two runs could each
+/// think they made it, and the refused one removed the winner's folder.)
+fn eight_runs_one_writer(existing: bool) {
+    let dir = scratch(if existing { "race-existing" } else { "race-new" });
+    let run_input = dir.join("in.toml");
+    std::fs::write(&run_input, input(2000, 20)).unwrap();
+    let out = dir.join("out");
+    if existing {
+        std::fs::create_dir(&out).unwrap();
+    }
+    let outputs = released_together(
+        &dir,
+        8,
+        &[
+            "run",
+            run_input.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ],
+    );
+    let codes: Vec<Option<i32>> = outputs.iter().map(|o| o.status.code()).collect();
+    let text = |o: &Output| String::from_utf8_lossy(&o.stderr).into_owned();
+    let winners: Vec<&Output> = outputs.iter().filter(|o| o.status.success()).collect();
+    assert_eq!(
+        winners.len(),
+        1,
+        "{codes:?}: {:?}",
+        outputs.iter().map(text).collect::<Vec<_>>()
+    );
+    for o in outputs.iter().filter(|o| !o.status.success()) {
+        assert_eq!(o.status.code(), Some(2), "{}", text(o));
+        assert!(
+            text(o).contains("another granseg run is writing this folder"),
+            "{}",
+            text(o)
+        );
+    }
+    let summary = std::fs::read_to_string(out.join("summary.json")).expect("the writer's summary");
+    let printed = String::from_utf8_lossy(&winners[0].stdout).into_owned();
+    let chi: serde_json::Value = serde_json::from_str::<serde_json::Value>(&summary).unwrap()["chi"].clone();
+    assert!(
+        printed.contains(&format!("chi     = {:.5}", chi.as_f64().unwrap())),
+        "the outputs are the writer's: {printed} against chi = {chi}"
+    );
+    assert!(out.join("profiles.csv").is_file());
+    let left: Vec<_> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .filter(|n| n.starts_with('.'))
+        .collect();
+    assert!(left.is_empty(), "hidden files left: {left:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn eight_runs_released_together_into_a_new_folder_leave_one_writer() {
+    eight_runs_one_writer(false);
+}
+
+#[test]
+fn eight_runs_released_together_into_an_existing_folder_leave_one_writer() {
+    eight_runs_one_writer(true);
+}
+
+/// The release suite's stress: each of the two 20 times.
+#[test]
+#[ignore = "stress: 40 rounds of eight runs released together (about 15 s in release)"]
+fn runs_released_together_leave_one_writer_20_of_20() {
+    for _ in 0..20 {
+        eight_runs_one_writer(false);
+        eight_runs_one_writer(true);
+    }
+}
+
+/// Eight sweeps released together into one new folder share its points (each point run by
+/// one of them, under its lock) and all end well: sweep.toml written whole (each writer
+/// through a temporary of its own), every point finished, no hidden temporaries left, and
+/// the last merge holds every point.
+fn eight_sweeps_share_the_points() {
+    let dir = scratch("race-sweeps");
+    let sweep = dir.join("sweep.toml");
+    let base = input(500, 4).replace("[gas]", "[base.gas]");
+    let base = base
+        .replace("[impurity]", "[base.impurity]")
+        .replace("[geometry]", "[base.geometry]")
+        .replace("[run]", "[base.run]");
+    let (top, rest) = base.split_once("[base.gas]").unwrap();
+    let text = format!(
+        "[sweep]\nseed = 3\n[sweep.vary]\n\"impurity.mu\" = [0.5, 1.0, 2.0, 4.0]\n[base]\n{top}[base.gas]{rest}"
+    );
+    std::fs::write(&sweep, &text).unwrap();
+    let out = dir.join("out");
+    let outputs = released_together(
+        &dir,
+        8,
+        &[
+            "sweep",
+            sweep.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+            "--jobs",
+            "1",
+        ],
+    );
+    for o in &outputs {
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    assert_eq!(std::fs::read_to_string(out.join("sweep.toml")).unwrap(), text);
+    let results = std::fs::read_to_string(out.join("results.csv")).unwrap();
+    let rows = results.lines().filter(|l| !l.starts_with('#')).count();
+    assert_eq!(rows, 1 + 4, "{results}");
+    let points = std::fs::read_dir(out.join("points")).unwrap();
+    let names: Vec<String> = points.map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+    assert!(names.iter().all(|n| !n.starts_with('.')), "{names:?}");
+    assert_eq!(names.len(), 4, "{names:?}");
+    let hidden: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .filter(|n| n.starts_with('.') && n != ".results.lock")
+        .collect();
+    assert!(hidden.is_empty(), "{hidden:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn eight_sweeps_released_together_share_the_points() {
+    eight_sweeps_share_the_points();
+}
+
+#[test]
+#[ignore = "stress: 20 rounds of eight sweeps released together"]
+fn sweeps_released_together_share_the_points_20_of_20() {
+    for _ in 0..20 {
+        eight_sweeps_share_the_points();
+    }
 }
 
 /// An out-of-range seed names the seed's range, and an error echoing a huge value cuts it.

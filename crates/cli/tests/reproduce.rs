@@ -11,9 +11,12 @@ fn smoke_reproduction_writes_every_file() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let log = String::from_utf8_lossy(&o.stderr);
+    assert!(!log.contains("warning"), "a fresh folder: no warning");
+    // Not on a terminal: a line as each simulation point starts and ends, with an ETA.
     assert!(
-        !String::from_utf8_lossy(&o.stderr).contains("warning"),
-        "a fresh folder: no warning"
+        log.contains("[granseg] point started (") && log.contains(" done in ") && log.contains(", eta "),
+        "{log}"
     );
     for stem in ["fig1_chi", "fig2_lambda_alpha", "fig3_lambda_mu_omega", "fig4_marginal"] {
         for ext in ["svg", "png", "csv"] {
@@ -135,7 +138,7 @@ fn too_many_jobs_are_bad_input() {
     assert_eq!(o.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert!(
-        stderr.contains("--jobs = 100000 is outside the allowed range [1, 1024]"),
+        stderr.contains("invalid value '100000' for '--jobs <JOBS>': outside the allowed range [1, 1024]"),
         "{stderr}"
     );
 }

@@ -575,7 +575,7 @@ const BAD: [(&str, &str, &str); 13] = [
     (
         "t_ratio = 3.0\n",
         "",
-        "geometry.t_ratio = (missing) is outside the allowed range: T+/T- of the thermal walls, [1e-2, 1e2] \
+        "geometry.t_ratio is missing: T+/T- of the thermal walls, [1e-2, 1e2] \
          (required unless [plates] replaces the walls)",
     ),
     (
@@ -893,8 +893,8 @@ fn a_heat_flux_that_is_not_flat_beyond_its_noise_is_a_warning() {
 /// each of 1024 replicas need about 19 TB.
 #[test]
 fn a_run_beyond_the_free_memory_is_bad_input() {
-    if granseg_core::memory::available().is_none() {
-        return; // No /proc/meminfo: granseg cannot tell, and does not check.
+    if granseg_core::memory::headroom(1).is_none() {
+        return; // No /proc/meminfo nor limits to read: granseg cannot tell, and does not check.
     }
     let dir = scratch("huge");
     let input = dir.join("in.toml");

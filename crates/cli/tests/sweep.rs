@@ -400,3 +400,46 @@ fn interrupted_sweep_resumes(signal: &str) {
     assert_eq!(results(&killed), results(&whole), "killed and resumed = uninterrupted");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Not on a terminal, a sweep logs a line as each point starts and one as it ends (its time,
+/// the points running, and an ETA from the cost of the points run so far); a rerun says the
+/// points are already done.
+#[test]
+fn a_sweep_logs_its_points_with_an_eta_when_not_on_a_terminal() {
+    let dir = scratch("log");
+    let input = dir.join("sweep.toml");
+    std::fs::write(&input, SWEEP).unwrap();
+    let out = dir.join("out");
+    let args = [
+        "sweep",
+        input.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--jobs",
+        "1",
+    ];
+    let o = granseg(&args);
+    assert!(o.status.success());
+    let log = String::from_utf8_lossy(&o.stderr);
+    let lines: Vec<&str> = log.lines().filter(|l| l.starts_with("[granseg] point")).collect();
+    assert_eq!(lines.len(), 8, "{log}");
+    assert!(
+        lines[0].starts_with("[granseg] point started (1 running of 4): engine = dsmc, case = I"),
+        "{log}"
+    );
+    assert!(
+        lines[1].starts_with("[granseg] point 1/4 done in ") && lines[1].contains(" s (0 running, eta "),
+        "{log}"
+    );
+    assert!(
+        lines[7].contains("point 4/4 done in ") && lines[7].contains("eta 0 s"),
+        "{log}"
+    );
+    let again = granseg(&args);
+    let log = String::from_utf8_lossy(&again.stderr);
+    assert!(
+        log.contains("[granseg] point 1/4 already done (0 running, eta after the first point)"),
+        "{log}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

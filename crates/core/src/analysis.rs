@@ -486,6 +486,17 @@ pub fn errors_within(merged: &Block, replicas: &[Vec<Block>], ctx: &Context, chi
     decided()
 }
 
+/// Whether the walls' exclusion leaves no bin of bulk at all in `merged`: a result of the
+/// state (dilute walls, a strong drive), not of too short a run, so that sampling on to a
+/// target error is pointless.
+pub fn has_no_bulk(merged: &Block, ctx: &Context) -> bool {
+    let profiles = profiles(merged, ctx);
+    matches!(
+        bulk(&profiles, merged.geometry.h, ctx.bulk_exclusion, ctx.strokes),
+        Err(AnalysisError::ThinBulk { bins: 0, .. })
+    )
+}
+
 fn max_or(a: f64, b: f64) -> f64 {
     if a.is_nan() {
         b

@@ -9,6 +9,7 @@
 //! The binaries install it with `#[global_allocator] static A: HugePages = HugePages;`.
 
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::path::Path;
 
 /// Blocks of at least this many bytes go on huge pages.
 pub const LARGE: usize = 1 << 20;
@@ -106,13 +107,133 @@ unsafe impl GlobalAlloc for HugePages {
     }
 }
 
-/// The memory the system can give a new run without swapping, in bytes: `MemAvailable` of
-/// /proc/meminfo (Linux; `None` elsewhere or if it cannot be read).
-pub fn available() -> Option<u64> {
+/// What bounds the memory a process can still allocate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Bound {
+    /// The machine's free memory (`MemAvailable` of /proc/meminfo).
+    Machine,
+    /// The process's address-space limit (`ulimit -v`, RLIMIT_AS), less its virtual size.
+    AddressSpace,
+    /// The process's data-segment limit (`ulimit -d`, RLIMIT_DATA), less its data size.
+    Data,
+    /// The memory limit of the process's cgroup (`memory.max`, or `memory.limit_in_bytes`
+    /// in cgroup v1), less its usage.
+    Cgroup,
+}
+
+impl Bound {
+    /// How an error message names it.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Bound::Machine => "the machine's free memory (MemAvailable)",
+            Bound::AddressSpace => "the process's address-space limit (ulimit -v)",
+            Bound::Data => "the process's data-size limit (ulimit -d)",
+            Bound::Cgroup => "the memory limit of the process's cgroup (memory.max)",
+        }
+    }
+}
+
+/// The memory this process can still allocate, in bytes, and the tightest of the limits that
+/// sets it: the machine's free memory, `ulimit -v` and `ulimit -d` (less what the process
+/// already maps), and its cgroup's limit (less its usage). Every limit that is set is read,
+/// and the smallest room wins. `None` where none can be read (not Linux).
+///
+/// The address-space limit also counts what a run maps without touching: every worker
+/// thread's stack and its allocator arena (glibc reserves 64 MiB an arena), so `threads`
+/// workers cost [`THREAD_RESERVE`] each against it.
+pub fn headroom(threads: usize) -> Option<(u64, Bound)> {
+    let reserve = THREAD_RESERVE * (threads as u64 + 1);
+    let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    let rooms = [
+        (machine_available(), Bound::Machine),
+        (
+            rlimit_room(libc::RLIMIT_AS, status_kib(&status, "VmSize:"), reserve),
+            Bound::AddressSpace,
+        ),
+        (
+            rlimit_room(libc::RLIMIT_DATA, status_kib(&status, "VmData:"), reserve),
+            Bound::Data,
+        ),
+        (cgroup_room(), Bound::Cgroup),
+    ];
+    rooms
+        .into_iter()
+        .filter_map(|(room, bound)| room.map(|r| (r, bound)))
+        .min_by_key(|&(room, _)| room)
+}
+
+/// What each worker thread maps that an address-space limit counts: a stack (8 MiB at most)
+/// and a malloc arena (64 MiB on 64-bit glibc).
+pub const THREAD_RESERVE: u64 = 72 << 20;
+
+/// `MemAvailable` of /proc/meminfo, in bytes.
+fn machine_available() -> Option<u64> {
     let text = std::fs::read_to_string("/proc/meminfo").ok()?;
-    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
-    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kib * 1024)
+    status_kib(&text, "MemAvailable:").map(|kib| kib * 1024)
+}
+
+/// A `Key:   123 kB` line of /proc files, in kB.
+fn status_kib(text: &str, key: &str) -> Option<u64> {
+    let line = text.lines().find(|l| l.starts_with(key))?;
+    line.split_whitespace().nth(1)?.parse().ok()
+}
+
+/// The room under a soft resource limit, given what the process already uses (kB) and a
+/// reserve; `None` if the limit is not set.
+fn rlimit_room(resource: libc::__rlimit_resource_t, used_kib: Option<u64>, reserve: u64) -> Option<u64> {
+    let mut limit = libc::rlimit {
+        rlim_cur: 0,
+        rlim_max: 0,
+    };
+    // SAFETY: getrlimit writes the one struct it is given.
+    if unsafe { libc::getrlimit(resource, &mut limit) } != 0 || limit.rlim_cur == libc::RLIM_INFINITY {
+        return None;
+    }
+    let used = used_kib.unwrap_or(0) * 1024 + reserve;
+    Some(limit.rlim_cur.saturating_sub(used))
+}
+
+/// The room under the memory limit of this process's cgroup (v2: `memory.max` less
+/// `memory.current` of its folder and of every folder above it; v1: `memory.limit_in_bytes`
+/// less `memory.usage_in_bytes`); `None` without a limit.
+fn cgroup_room() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/self/cgroup").ok()?;
+    let root = Path::new("/sys/fs/cgroup");
+    let mut rooms = Vec::new();
+    for line in text.lines() {
+        let mut parts = line.splitn(3, ':');
+        let (_, controllers, path) = (parts.next()?, parts.next()?, parts.next()?);
+        let relative = path.trim_start_matches('/');
+        if controllers.is_empty() {
+            // cgroup v2: the limit of each folder from this one up to the root.
+            let mut dir = root.join(relative);
+            loop {
+                rooms.extend(room_in(&dir, "memory.max", "memory.current"));
+                if dir == root || !dir.pop() {
+                    break;
+                }
+            }
+        } else if controllers.split(',').any(|c| c == "memory") {
+            // cgroup v1: the process's folder, or the namespace's root if it has none.
+            let base = root.join("memory");
+            let own = base.join(relative);
+            let dir = if own.is_dir() { own } else { base };
+            rooms.extend(room_in(&dir, "memory.limit_in_bytes", "memory.usage_in_bytes"));
+        }
+    }
+    rooms.into_iter().min()
+}
+
+/// `limit - usage` read from two files of `dir`; `None` if unlimited ("max", or a number
+/// of 2^62 and above, as cgroup v1 writes "no limit") or unreadable.
+fn room_in(dir: &Path, limit: &str, usage: &str) -> Option<u64> {
+    let read = |name: &str| std::fs::read_to_string(dir.join(name)).ok();
+    let limit: u64 = read(limit)?.trim().parse().ok()?;
+    if limit >= 1 << 62 {
+        return None;
+    }
+    let usage: u64 = read(usage).and_then(|u| u.trim().parse().ok()).unwrap_or(0);
+    Some(limit.saturating_sub(usage))
 }
 
 #[cfg(test)]

@@ -65,19 +65,24 @@ fn write_file(disk: &dyn Disk, path: &Path, fill: impl FnOnce(&mut dyn Write) ->
 /// Write `path` through `fill`, atomically (temporary file + rename). An error names the
 /// file and keeps the OS error's kind; nothing is left behind but what was there before.
 pub fn write_atomically(path: &Path, fill: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> io::Result<()> {
-    let name = path
-        .file_name()
+    let tmp = temporary_path(path)
         .ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "output path has no file name"))
-        .map_err(named(path))?
-        .to_string_lossy()
-        .into_owned();
-    let tmp = path.with_file_name(format!(".{name}.tmp"));
+        .map_err(named(path))?;
     write_file(&FileSystem, &tmp, fill)
         .and_then(|()| std::fs::rename(&tmp, path))
         .map_err(|e| {
             let _ = std::fs::remove_file(&tmp);
             named(path)(e)
         })
+}
+
+/// The temporary file that [`write_atomically`] fills for `path`: a hidden name beside it
+/// with this process's id, so that two processes writing one file each fill their own and
+/// the last rename wins whole (within a process, one file is written by one writer at a
+/// time). `None` for a path without a file name.
+pub fn temporary_path(path: &Path) -> Option<PathBuf> {
+    let name = path.file_name()?.to_string_lossy();
+    Some(path.with_file_name(format!(".{name}.{}.tmp", std::process::id())))
 }
 
 /// Files written together into a folder: each into a staging folder beside them
@@ -301,10 +306,20 @@ pub struct Lock {
 
 impl Lock {
     /// Lock the folder `dir` itself (no file is written into it), or `None` if another
-    /// process holds it.
+    /// process holds it. A folder removed (or replaced) between opening and locking it, by
+    /// the holder before, is an error of kind `NotFound`: create it again and retry.
     pub fn folder(dir: &Path) -> io::Result<Option<Lock>> {
         let file = File::open(dir).map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", dir.display())))?;
-        Ok(Self::try_lock(file, dir)?.map(|file| Lock { file, path: None }))
+        let Some(file) = Self::try_lock(file, dir)? else {
+            return Ok(None);
+        };
+        if !same_file(&file, dir) {
+            return Err(io::Error::new(
+                io::ErrorKind::NotFound,
+                format!("{}: removed while it was being locked", dir.display()),
+            ));
+        }
+        Ok(Some(Lock { file, path: None }))
     }
 
     /// Take the lock file `path` (created if missing), or `None` if another process holds

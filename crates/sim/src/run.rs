@@ -44,12 +44,13 @@ pub enum RunError {
     /// during the Case II calibration, which is not saved).
     #[error("the run was cancelled{}", not_kept.as_ref().map_or(String::new(), |why| format!(" ({why})")))]
     Cancelled { not_kept: Option<String> },
-    /// The replicas would not fit in the memory the machine has free (see `memory_needed`).
+    /// The replicas would not fit in the memory the process can have (see `memory_needed`
+    /// and `granseg_core::memory::headroom`).
     #[error(
         "run.particles = {particles} with run.replicas = {replicas} needs about {} of memory ({per_particle} \
          bytes per simulated particle, impurities included, and replica for {engine}), more than the {} \
-         available: lower run.particles or run.replicas",
-        bytes_text(*needed), bytes_text(*available)
+         that {} leaves: lower run.particles or run.replicas",
+        bytes_text(*needed), bytes_text(*available), bound.describe()
     )]
     TooLarge {
         particles: usize,
@@ -58,19 +59,20 @@ pub enum RunError {
         per_particle: u64,
         needed: f64,
         available: f64,
+        bound: granseg_core::memory::Bound,
     },
 }
 
-/// About how much memory the run's replicas hold at once.
-fn memory_needed(params: &Parameters) -> f64 {
+/// About how much memory the run's replicas hold at once, in bytes.
+pub fn memory_needed(params: &Parameters) -> f64 {
     let e = params.engine;
     (e.bytes_per_particle() * (params.particles + e.impurities(params)) as u64) as f64 * params.replicas as f64
 }
 
-/// Refuse, before allocating, a run that would not fit in the free memory (instead of an abort
-/// in the allocator, or the machine swapping for everyone).
-fn check_memory(params: &Parameters) -> Result<(), RunError> {
-    let Some(available) = granseg_core::memory::available() else {
+/// Refuse, before allocating, a run that would not fit in the memory the process can have
+/// (instead of an abort in the allocator, or the machine swapping for everyone).
+pub fn check_memory(params: &Parameters) -> Result<(), RunError> {
+    let Some((available, bound)) = granseg_core::memory::headroom(rayon::current_num_threads()) else {
         return Ok(());
     };
     let needed = memory_needed(params);
@@ -84,11 +86,12 @@ fn check_memory(params: &Parameters) -> Result<(), RunError> {
         per_particle: params.engine.bytes_per_particle(),
         needed,
         available: available as f64,
+        bound,
     })
 }
 
 /// Bytes in decimal units, three digits: "590 MB", "19.5 TB".
-fn bytes_text(bytes: f64) -> String {
+pub fn bytes_text(bytes: f64) -> String {
     let units = ["B", "kB", "MB", "GB", "TB", "PB", "EB"];
     let mut value = bytes;
     let mut unit = 0;
@@ -376,7 +379,7 @@ impl Saver<'_> {
 
 /// Whether the sampling of a run at `progress` is over: after every block without a target;
 /// with one, after the most blocks, or after the least and with the errors within the targets
-/// (judged on the blocks so far, as the run's end would judge them).
+/// (judged on the blocks so far, as the run's end would judge them) or with no bin of bulk.
 fn sampled_enough(params: &Parameters, ctx: &Context, progress: &Progress) -> bool {
     let Stage::Sampling { blocks } = progress.stage else {
         return false;
@@ -392,7 +395,9 @@ fn sampled_enough(params: &Parameters, ctx: &Context, progress: &Progress) -> bo
                 merged.merge(b);
             }
             let max = |target: Option<f64>| target.unwrap_or(f64::INFINITY);
-            analysis::errors_within(&merged, by_replica, ctx, max(t.chi_err), max(t.lambda_err))
+            // A state without a bulk ends after the fewest blocks: no sampling brings one.
+            analysis::has_no_bulk(&merged, ctx)
+                || analysis::errors_within(&merged, by_replica, ctx, max(t.chi_err), max(t.lambda_err))
         }
     }
 }
@@ -463,24 +468,36 @@ fn execute(run: Run, observer: &dyn Observer) -> Result<Outcome, RunError> {
                     driver.snapshot(&mut progress.snapshots);
                     Stage::Sampling { blocks: 0 }
                 }
-                Stage::Warmup { tenths } => match params.walls {
-                    // The whole warmup in one stretch (from tenths = 0, the only stage
-                    // before it).
-                    WallSpeeds::Calibrated { initial_difference } => {
-                        let Some(rounds) = driver.calibrate(initial_difference, observer) else {
-                            // The replicas are part way through the calibration: nothing to save.
-                            not_kept = checkpoint.as_ref().map(|_| CALIBRATION_NOT_KEPT.to_string());
-                            cancelled = true;
-                            break;
-                        };
-                        progress.rounds = rounds;
-                        Stage::Warmup { tenths: 10 }
+                Stage::Warmup { tenths } => {
+                    if tenths == 0 {
+                        observer.message(&format!(
+                            "warming up: {} collisions per particle, in {}",
+                            params.warmup,
+                            match params.walls {
+                                WallSpeeds::Calibrated { .. } => "the rounds of Case II's calibration",
+                                _ => "tenths",
+                            }
+                        ));
                     }
-                    WallSpeeds::AtRest | WallSpeeds::Fixed { .. } => {
-                        driver.advance(0.1 * params.warmup);
-                        Stage::Warmup { tenths: tenths + 1 }
+                    match params.walls {
+                        // The whole warmup in one stretch (from tenths = 0, the only stage
+                        // before it).
+                        WallSpeeds::Calibrated { initial_difference } => {
+                            let Some(rounds) = driver.calibrate(initial_difference, observer) else {
+                                // The replicas are part way through the calibration: nothing to save.
+                                not_kept = checkpoint.as_ref().map(|_| CALIBRATION_NOT_KEPT.to_string());
+                                cancelled = true;
+                                break;
+                            };
+                            progress.rounds = rounds;
+                            Stage::Warmup { tenths: 10 }
+                        }
+                        WallSpeeds::AtRest | WallSpeeds::Fixed { .. } => {
+                            driver.advance(0.1 * params.warmup);
+                            Stage::Warmup { tenths: tenths + 1 }
+                        }
                     }
-                },
+                }
                 Stage::Sampling { blocks: b } => {
                     let sampled = driver.sample(block);
                     for (r, block) in sampled.into_iter().enumerate() {

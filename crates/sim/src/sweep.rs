@@ -262,10 +262,24 @@ fn set_checked(table: &mut toml::Table, key: &str, value: toml::Value) -> Result
     set(table, key, value)
 }
 
+/// A point that finished, or was found finished, with the sweep's counts so far.
+#[derive(Debug, Clone, Copy)]
+pub struct PointDone<'a> {
+    pub done: usize,
+    pub running: usize,
+    /// The points of this process (its shard).
+    pub total: usize,
+    pub label: &'a str,
+    /// Its run's wall-clock seconds; `None` for a point found finished on disk.
+    pub seconds: Option<f64>,
+}
+
 /// What a caller sees of a sweep in progress.
 pub trait SweepObserver: Sync {
-    /// A point finished (or was found finished): counts so far.
-    fn point_done(&self, done: usize, running: usize, total: usize, label: &str, seconds: f64);
+    /// A point starts running; `running` counts it.
+    fn point_started(&self, _running: usize, _total: usize, _label: &str) {}
+    /// A point finished (or was found finished).
+    fn point_done(&self, point: PointDone);
     /// Whether the caller wants the sweep stopped: the points in flight stop at the end of
     /// their current stretch (keeping their checkpoints), and no more start.
     fn cancelled(&self) -> bool {
@@ -303,6 +317,34 @@ enum PointEnd {
     Stopped,
     /// Being run by another process (its lock is held).
     Elsewhere,
+}
+
+/// Refuse, before anything runs, a sweep that the process's memory cannot hold: a point
+/// too large alone (the error `granseg run` gives it), or the `jobs` largest points run at
+/// once (the `jobs` workers of `execute`, or all cores).
+pub fn check_memory(points: &[Point], jobs: Option<usize>) -> Result<(), SweepError> {
+    for p in points {
+        crate::run::check_memory(&p.params).map_err(|e| SweepError(format!("point [{}]: {e}", p.label)))?;
+    }
+    let jobs = jobs
+        .unwrap_or_else(rayon::current_num_threads)
+        .clamp(1, points.len().max(1));
+    let Some((available, bound)) = granseg_core::memory::headroom(rayon::current_num_threads().max(jobs)) else {
+        return Ok(());
+    };
+    let mut needs: Vec<f64> = points.iter().map(|p| crate::run::memory_needed(&p.params)).collect();
+    needs.sort_by(|a, b| b.total_cmp(a));
+    let together: f64 = needs.iter().take(jobs).sum();
+    if together <= available as f64 {
+        return Ok(());
+    }
+    Err(SweepError(format!(
+        "--jobs = {jobs}: the {jobs} largest points run at once need about {}, more than the {} that {} leaves: \
+         give a lower --jobs",
+        crate::run::bytes_text(together),
+        crate::run::bytes_text(available as f64),
+        bound.describe()
+    )))
 }
 
 /// The lock file of a point, held by the process that runs it.
@@ -368,8 +410,12 @@ fn write_point(point: &Point, dir: &Path, write: impl FnOnce(&Path) -> std::io::
     let folder = point_folder(point, dir);
     let _ = std::fs::remove_dir_all(&tmp);
     std::fs::create_dir_all(&tmp).map_err(output::named(&tmp))?;
-    write(&tmp)?;
-    std::fs::rename(&tmp, &folder).map_err(output::named(&folder))
+    let written = write(&tmp).and_then(|()| std::fs::rename(&tmp, &folder).map_err(output::named(&folder)));
+    if written.is_err() {
+        // Nothing half-written is left: the point's checkpoint keeps the finished run.
+        let _ = std::fs::remove_dir_all(&tmp);
+    }
+    written
 }
 
 /// Why a point that ran to its end could not be analysed (its folder holds the profiles and
@@ -524,16 +570,17 @@ pub fn execute(
                     // Left if the sweep stopped between finishing the point and removing it.
                     point_checkpoint(p, dir).remove().ok();
                     let d = done.fetch_add(1, Ordering::SeqCst) + 1;
-                    observer.point_done(
-                        d,
-                        running.load(Ordering::SeqCst),
+                    observer.point_done(PointDone {
+                        done: d,
+                        running: running.load(Ordering::SeqCst),
                         total,
-                        &format!("{} (already done)", p.label),
-                        0.0,
-                    );
+                        label: &p.label,
+                        seconds: None,
+                    });
                     return Ok(PointEnd::Done);
                 }
-                running.fetch_add(1, Ordering::SeqCst);
+                let now = running.fetch_add(1, Ordering::SeqCst) + 1;
+                observer.point_started(now, total, &p.label);
                 let start = std::time::Instant::now();
                 let r = run_point(p, dir, observer).map_err(|e| format!("point [{}]: {e}", p.label));
                 if let Ok(PointEnd::Stopped) = r {
@@ -542,13 +589,13 @@ pub fn execute(
                 }
                 running.fetch_sub(1, Ordering::SeqCst);
                 let d = done.fetch_add(1, Ordering::SeqCst) + 1;
-                observer.point_done(
-                    d,
-                    running.load(Ordering::SeqCst),
+                observer.point_done(PointDone {
+                    done: d,
+                    running: running.load(Ordering::SeqCst),
                     total,
-                    &p.label,
-                    start.elapsed().as_secs_f64(),
-                );
+                    label: &p.label,
+                    seconds: Some(start.elapsed().as_secs_f64()),
+                });
                 r
             })
             .collect()

@@ -745,3 +745,40 @@ fn md_plates_follow_the_similarity_law() {
         );
     }
 }
+
+/// Counts the run's checks for a stop: one before each stretch (a tenth of the warmup, the
+/// turn to sampling, a sampling block).
+struct CountingChecks(std::sync::atomic::AtomicUsize);
+
+impl granseg_sim::Observer for CountingChecks {
+    fn progress(&self, _: u64, _: u64, _: &str) {}
+    fn message(&self, _: &str) {}
+    fn cancelled(&self) -> bool {
+        self.0.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        false
+    }
+}
+
+/// A state whose walls' exclusion leaves no bin of bulk ends after the fewest blocks (10),
+/// not at the cap of 1000, with the thin bulk as its result; in both engines. Walls only at
+/// α = 0.6: the gas cools into a dense layer and thins by the walls (n ≈ 0.1 n̄ by the hot
+/// one), so two local mean free paths at each wall span the slab.
+#[test]
+fn a_state_without_a_bulk_ends_after_the_fewest_blocks() {
+    for engine in ["dsmc", "md"] {
+        let run = "particles = 2000\nwarmup = 30\nsample = 1000\nblock = 1\ntarget_lambda_err = 1e-6\nreplicas = 1";
+        let text = input("none", 0.6, 0.6, 2.0, 15.0, 5.0, run, "")
+            .replace("engine = \"dsmc\"", &format!("engine = \"{engine}\""));
+        let checks = CountingChecks(std::sync::atomic::AtomicUsize::new(0));
+        let result = granseg_sim::run(&params(&text), &checks);
+        match result {
+            Err(granseg_sim::RunError::Analysis { error, .. }) => {
+                assert!(error.to_string().contains("holds 0 bins"), "{engine}: {error}")
+            }
+            other => panic!("{engine}: {:?}", other.map(|o| o.summary.sampled)),
+        }
+        // 10 tenths of the warmup, the turn to sampling, 10 blocks.
+        let n = checks.0.load(std::sync::atomic::Ordering::Relaxed);
+        assert_eq!(n, 10 + 1 + 10, "{engine}: {n} checks");
+    }
+}

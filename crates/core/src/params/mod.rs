@@ -26,13 +26,40 @@ pub struct ParameterError {
     pub allowed: String,
 }
 
+/// The value of a [`ParameterError`] for a key that is not given.
+const MISSING: &str = "(missing)";
+
 impl fmt::Display for ParameterError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.value == MISSING {
+            return write!(f, "{} is missing: {}", self.key, self.allowed);
+        }
         write!(
             f,
             "{} = {} is outside the allowed range: {}",
             self.key, self.value, self.allowed
         )
+    }
+}
+
+/// A key that must be given and is not; `why` says what it is and when it is needed.
+fn missing(key: &str, why: &str) -> ParameterError {
+    bad(key, MISSING, why)
+}
+
+/// A bound of an allowed range as read: the shortest form that gives the number back if it
+/// is short, else six significant digits (20/h = 1.33333, not 1.3333333333333333).
+fn bound(x: f64) -> String {
+    let exact = x.to_string();
+    if exact.len() <= 10 {
+        return exact;
+    }
+    let digits = (5 - x.abs().log10().floor() as i32).max(0) as usize;
+    let short = format!("{x:.digits$}");
+    if short.contains('.') {
+        short.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        short
     }
 }
 
@@ -172,7 +199,7 @@ fn within(key: &str, v: f64, lo: f64, hi: f64) -> Result<f64, ParameterError> {
     if v >= lo && v <= hi {
         Ok(v)
     } else {
-        Err(bad(key, v, &format!("[{lo}, {hi}]")))
+        Err(bad(key, v, &format!("[{}, {}]", bound(lo), bound(hi))))
     }
 }
 
@@ -185,7 +212,10 @@ fn gravity(g: Option<f64>, h: f64) -> Result<f64, ParameterError> {
         return Err(bad(
             "geometry.gravity",
             g,
-            &format!("[-{most}, {most}] (20/h: an isothermal gas at T- thins by at most e^-20 from wall to wall)"),
+            &format!(
+                "[-{0}, {0}] (20/h: an isothermal gas at T- thins by at most e^-20 from wall to wall)",
+                bound(most)
+            ),
         ));
     }
     Ok(g)
@@ -240,9 +270,8 @@ impl Parameters {
         let t_ratio = match (g.t_ratio, plates) {
             (Some(t), None) => within("geometry.t_ratio", t, 1e-2, 1e2)?,
             (None, None) => {
-                return Err(bad(
+                return Err(missing(
                     "geometry.t_ratio",
-                    "(missing)",
                     "T+/T- of the thermal walls, [1e-2, 1e2] (required unless [plates] replaces the walls)",
                 ))
             }
@@ -435,8 +464,16 @@ fn wall_speeds(
                 u_minus: um,
             })
         }
-        (FlowCase::II, Some(_), None) => Err(bad("geometry.u_minus", "(missing)", "given together with u_plus")),
-        (FlowCase::II, None, Some(_)) => Err(bad("geometry.u_plus", "(missing)", "given together with u_minus")),
+        (FlowCase::II, Some(_), None) => Err(missing(
+            "geometry.u_minus",
+            "geometry.u_plus is given, and Case II's wall speeds are given both or neither (neither: \
+             found by the bulk energy balance)",
+        )),
+        (FlowCase::II, None, Some(_)) => Err(missing(
+            "geometry.u_plus",
+            "geometry.u_minus is given, and Case II's wall speeds are given both or neither (neither: \
+             found by the bulk energy balance)",
+        )),
         (_, Some(u), _) => Err(bad(
             "geometry.u_plus",
             u,
@@ -552,9 +589,9 @@ mod tests {
         assert_eq!(Parameters::new(&config(|_| {})).unwrap().gravity, 0.0);
         let too_strong = Parameters::new(&config(|c| c.geometry.gravity = Some(2.0))).unwrap_err();
         assert!(
-            too_strong.to_string().contains(
-                "geometry.gravity = 2 is outside the allowed range: [-1.3333333333333333, 1.3333333333333333]"
-            ),
+            too_strong
+                .to_string()
+                .contains("geometry.gravity = 2 is outside the allowed range: [-1.33333, 1.33333]"),
             "{too_strong}"
         );
         let md = Parameters::new(&config(|c| {
@@ -768,7 +805,7 @@ sample = 1000
             (Box::new(|c| c.output.bins = Some(2)), "output.bins = 2"),
             (
                 Box::new(|c| c.geometry.u_plus = Some(1.0)),
-                "geometry.u_minus = (missing)",
+                "geometry.u_minus is missing: geometry.u_plus is given",
             ),
             (
                 Box::new(|c| {
