@@ -340,32 +340,17 @@ fn check_md(args: &MdBenchArgs) -> Result<()> {
 }
 
 fn md(args: &MdBenchArgs) -> Result<()> {
-    use granseg_md::{Boundary, Md, MdSetup};
+    use granseg_md::{Md, MdSetup};
     check_md(args)?;
     let mut rows = Vec::new();
     for &phi in &args.phi {
         for &n in &args.particles {
             let mut md = Md::new(MdSetup {
-                dim: granseg_theory::Dim::Three,
                 gas: n as usize,
-                impurities: 0,
                 phi,
-                height: None,
-                boundary: Boundary::Periodic,
-                alpha: 1.0,
-                alpha0: 1.0,
-                mu: 1.0,
-                omega: 1.0,
-                impurity_alpha: None,
-                gravity: 0.0,
-                tc: 0.0,
                 cell_occupancy: args.cell_occupancy,
                 neighbourhood: args.neighbourhood.at(phi),
-                kicks: None,
-                mean_free_path: 1.0,
-                sample_interval: f64::INFINITY,
-                seed: 1,
-                stream: 0,
+                ..MdSetup::default()
             })
             .map_err(|e| crate::UsageError(e.to_string()))?;
             // One collision per particle to forget the random initial placement.

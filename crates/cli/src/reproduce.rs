@@ -21,7 +21,7 @@ pub struct ReproduceArgs {
     #[arg(long, default_value = "reproduce")]
     pub out: PathBuf,
     /// Every point of the four figures by DSMC to a Λ error of 0.01, MD at 11 of them
-    /// (about 1.5 hours on 2 cores; resumable like any sweep).
+    /// (1 h 20 min on 2 cores; resumable like any sweep).
     #[arg(long, conflicts_with = "quick")]
     pub full: bool,
     /// Fewer points and shorter runs, MD at the paper's point: minutes on 2 cores (the
@@ -59,7 +59,7 @@ struct Plan {
     md_base: &'static str,
     /// MD's impurities per replica at a second run of the paper's point, in both cases, that
     /// measures how much MD's impurities feed back on the gas (`None`: not run).
-    md_fraction: Option<u64>,
+    md_more_impurities: Option<u64>,
 }
 
 /// The paper's point of Figs. 2 and 3 (α = α0 = 0.9, μ = 2, ω = 1), where Quick runs MD.
@@ -100,7 +100,7 @@ fn plan(level: Level) -> Plan {
             base: SMOKE_BASE,
             md: vec![PAPER_POINT],
             md_base: SMOKE_MD_BASE,
-            md_fraction: None,
+            md_more_impurities: None,
         },
         Level::Quick => Plan {
             alphas: vec![0.6, 0.75, 0.9],
@@ -113,7 +113,7 @@ fn plan(level: Level) -> Plan {
             // its error bar, as in the coverage study of docs/VALIDATION.md (10 blocks of one
             // are too few to estimate a correlated error).
             md_base: "particles = 20000\nwarmup = 600\nsample = 500\nreplicas = 2\n",
-            md_fraction: None,
+            md_more_impurities: None,
         },
         Level::Full => Plan {
             alphas: vec![0.5, 0.6, 0.7, 0.75, 0.8, 0.9, 0.95],
@@ -125,7 +125,7 @@ fn plan(level: Level) -> Plan {
             // MD with its default 2% impurities (400), two replicas as in Quick; the second run
             // at the paper's point has 10%.
             md_base: "particles = 20000\nwarmup = 600\nsample = 2000\nreplicas = 2\ntarget_lambda_err = 0.03\n",
-            md_fraction: Some(2000),
+            md_more_impurities: Some(2000),
         },
     }
 }
@@ -136,7 +136,7 @@ fn at_smoke_size(p: Plan) -> Plan {
     Plan {
         base: SMOKE_BASE,
         md_base: SMOKE_MD_BASE,
-        md_fraction: p.md_fraction.map(|_| 800),
+        md_more_impurities: p.md_more_impurities.map(|_| 800),
         ..p
     }
 }
@@ -221,7 +221,7 @@ fn sweep_text(p: &Plan, engine: Engine) -> String {
         t += &point(m);
         t += " },\n";
     }
-    if let (Engine::Md, Some(impurities)) = (engine, p.md_fraction) {
+    if let (Engine::Md, Some(impurities)) = (engine, p.md_more_impurities) {
         let _ = writeln!(t, "{}, \"md.impurities\" = {impurities} }},", point(PAPER_POINT));
     }
     t += "]\n[base]\nengine = \"dsmc\"\ncase = \"I\"\ndim = 3\n[base.gas]\nalpha = 0.9\n[base.impurity]\nalpha0 = 0.9\nmu = 1.0\nomega = 1.0\n";
@@ -486,7 +486,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     // The second MD run at the paper's point, with more impurities, is not a figure's point.
     let (fraction, sims): (Vec<Sim>, Vec<Sim>) = sims
         .into_iter()
-        .partition(|s| s.engine == Engine::Md && p.md_fraction == Some(s.impurities as u64));
+        .partition(|s| s.engine == Engine::Md && p.md_more_impurities == Some(s.impurities as u64));
     let mut rows = Vec::new();
     let figures = [
         figure1(&sims, &mut rows),
@@ -1038,7 +1038,7 @@ fn report_intro(setting: &Setting, rows: &[Row], sims: &[Sim], seconds: (f64, f6
 struct ReportInput<'a> {
     setting: &'a Setting,
     sims: &'a [Sim],
-    /// MD's runs with more impurities (`Plan::md_fraction`).
+    /// MD's runs with more impurities (`Plan::md_more_impurities`).
     fraction: &'a [Sim],
     failures: &'a [String],
     seconds: (f64, f64),

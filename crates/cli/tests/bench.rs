@@ -1,16 +1,9 @@
 //! `granseg bench ...` as a user runs it: the tables' columns and formats, and bad arguments.
 //! (The speeds themselves are measured by the benchmarks, never by tests.)
 
+mod common;
+use common::granseg;
 use serde_json::Value;
-use std::process::{Command, Output};
-
-fn granseg(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_granseg"))
-        .args(args)
-        .env("RUST_BACKTRACE", "1")
-        .output()
-        .expect("run granseg")
-}
 
 /// `granseg bench ENGINE` on a tiny system, as JSON.
 fn bench_json(engine: &str) -> Value {

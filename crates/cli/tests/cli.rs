@@ -1,17 +1,10 @@
 //! The `granseg` binary as a user runs it: every theory subcommand in every format, and
 //! every kind of bad input (one-line message naming parameter, value and range; exit 2).
 
+mod common;
+use common::granseg;
 use granseg_theory::{lambda, Case, Dim, Mechanics};
 use serde_json::Value;
-use std::process::{Command, Output};
-
-fn granseg(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_granseg"))
-        .args(args)
-        .env("RUST_BACKTRACE", "1")
-        .output()
-        .expect("run granseg")
-}
 
 fn stdout_ok(args: &[&str]) -> String {
     let out = granseg(args);

@@ -3,15 +3,10 @@
 //! allocator), and a disk that fills up at the end of a run (the numbers reach the terminal,
 //! nothing is left behind, and the exit code says so).
 
-use std::path::{Path, PathBuf};
+mod common;
+use common::scratch;
+use std::path::Path;
 use std::process::{Command, Output};
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("granseg-limits-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 /// `granseg args` under `ulimit -v` of `kib` (the shell's limit on the address space).
 fn granseg_limited(kib: u64, args: &[&str]) -> Output {
@@ -83,14 +78,12 @@ fn a_small_run_under_ulimit_v_runs() {
 #[test]
 fn a_sweep_beyond_ulimit_v_is_refused_in_one_line() {
     let dir = scratch("sweep");
-    let base = input("dsmc", 2000)
-        .replace("[gas]", "[base.gas]")
-        .replace("[impurity]", "[base.impurity]")
-        .replace("[geometry]", "[base.geometry]")
-        .replace("[run]", "[base.run]");
-    let (top, rest) = base.split_once("[base.gas]").unwrap();
-    let sweep =
-        |values: &str| format!("[sweep]\n[sweep.vary]\n\"run.particles\" = [{values}]\n[base]\n{top}[base.gas]{rest}");
+    let sweep = |values: &str| {
+        common::sweep_of(
+            &format!("[sweep.vary]\n\"run.particles\" = [{values}]"),
+            &input("dsmc", 2000),
+        )
+    };
     let path = dir.join("sweep.toml");
     std::fs::write(&path, sweep("2000, 20000000")).unwrap();
     let out = dir.join("out");

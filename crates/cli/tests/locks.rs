@@ -2,25 +2,12 @@
 //! into it is refused, a killed run leaves no stale lock), a run is refused a sweep's folder,
 //! and a sweep never runs a point that another process holds.
 
+mod common;
+use common::{granseg, scratch};
 use std::fs::File;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
-
-fn granseg(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_granseg"))
-        .args(args)
-        .env("RUST_BACKTRACE", "1")
-        .output()
-        .expect("run granseg")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("granseg-locks-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 /// A DSMC input of `particles` particles sampled for `sample` collisions per particle.
 fn input(particles: u32, sample: u32) -> String {
@@ -326,14 +313,9 @@ fn runs_released_together_leave_one_writer_20_of_20() {
 fn eight_sweeps_share_the_points() {
     let dir = scratch("race-sweeps");
     let sweep = dir.join("sweep.toml");
-    let base = input(500, 4).replace("[gas]", "[base.gas]");
-    let base = base
-        .replace("[impurity]", "[base.impurity]")
-        .replace("[geometry]", "[base.geometry]")
-        .replace("[run]", "[base.run]");
-    let (top, rest) = base.split_once("[base.gas]").unwrap();
-    let text = format!(
-        "[sweep]\nseed = 3\n[sweep.vary]\n\"impurity.mu\" = [0.5, 1.0, 2.0, 4.0]\n[base]\n{top}[base.gas]{rest}"
+    let text = common::sweep_of(
+        "seed = 3\n[sweep.vary]\n\"impurity.mu\" = [0.5, 1.0, 2.0, 4.0]",
+        &input(500, 4),
     );
     std::fs::write(&sweep, &text).unwrap();
     let out = dir.join("out");

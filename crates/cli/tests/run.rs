@@ -1,23 +1,10 @@
 //! `granseg run` and `granseg bench dsmc` as a user runs them.
 
+mod common;
+use common::{granseg, scratch};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn granseg(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_granseg"))
-        .args(args)
-        .env("RUST_BACKTRACE", "1")
-        .output()
-        .expect("run granseg")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("granseg-run-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+use std::process::Command;
 
 const TINY: &str = r#"engine = "dsmc"
 case = "I"

@@ -1,22 +1,10 @@
 //! `granseg sweep`: parallel equals serial, an interrupted sweep resumes to the same numbers,
 //! bad sweep files and folders of another version's points are refused before anything starts.
 
+mod common;
+use common::{granseg, scratch};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn granseg(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_granseg"))
-        .args(args)
-        .output()
-        .expect("run granseg")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("granseg-sweep-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+use std::process::Command;
 
 const SWEEP: &str = r#"
 [sweep]

@@ -1,7 +1,7 @@
 //! The homogeneous states of the kinetic theory, solved by the engine's collision scheme in
 //! one periodic cell (no walls).
 //!
-//! References (first Sonine, van Noije & Ernst 1998, as given in issue 3):
+//! References (first Sonine, van Noije & Ernst 1998):
 //! homogeneous cooling a2 = 16(1−α)(1−2α²)/(9+24d−α(41−8d)+30α²(1−α)), ζ/ν = ζ*(1 + 3a2/16);
 //! white-noise steady state a2 = 16(1−α)(1−2α²)/(73+56d−3α(35+8d)+30α²(1−α)).
 //! The first-Sonine a2 is itself an approximation: for α ≥ 0.5 in d = 3 it is within ~15% of

@@ -20,20 +20,13 @@ fn closed_box(dim: Dim, gas: usize, phi: f64, neighbourhood: Neighbourhood) -> M
         phi,
         height: Some(40.0),
         boundary: Boundary::Specular,
-        alpha: 1.0,
-        alpha0: 1.0,
         mu: 2.0,
         omega: 1.5,
         impurity_alpha: Some(1.0),
         gravity: 0.05,
-        tc: 0.0,
-        cell_occupancy: granseg_core::params::DEFAULT_CELL_OCCUPANCY,
         neighbourhood,
-        kicks: None,
-        mean_free_path: 1.0,
-        sample_interval: f64::INFINITY,
         seed: 5,
-        stream: 0,
+        ..MdSetup::default()
     })
     .expect("placement")
 }

@@ -1,7 +1,7 @@
 //! Event-driven MD in a fully periodic box: conservation laws, no overlaps, the
 //! Carnahan–Starling equation of state, Maxwellian equilibrium, and Haff's law.
 
-use granseg_md::{Boundary, Md, MdSetup, Neighbourhood};
+use granseg_md::{Md, MdSetup, Neighbourhood};
 use granseg_theory::cooling::zeta_star;
 use granseg_theory::{Dim, Mechanics};
 
@@ -35,24 +35,12 @@ fn periodic_in(
     Md::new(MdSetup {
         dim,
         gas: n,
-        impurities: 0,
         phi,
-        height: None,
-        boundary: Boundary::Periodic,
         alpha,
-        alpha0: 1.0,
-        mu: 1.0,
-        omega: 1.0,
-        impurity_alpha: None,
-        gravity: 0.0,
-        tc: 0.0,
         cell_occupancy,
         neighbourhood,
-        kicks: None,
-        mean_free_path: 1.0,
-        sample_interval: f64::INFINITY,
         seed,
-        stream: 0,
+        ..MdSetup::default()
     })
     .expect("placement")
 }
@@ -211,7 +199,7 @@ fn haff_law() {
     // Homogeneous cooling, α = 0.9, φ = 0.01 (L ≈ 5 mean free paths: no clustering).
     // T^{−1/2} grows linearly: d(T^{−1/2})/dt = ζ_eff n σ² √2 / 2, with
     // ζ_eff = g(σ) ζ*(1 + 3a2/16), g(σ) = (1 − φ/2)/(1 − φ)³ (Enskog, Carnahan–Starling) and
-    // a2 = −0.0146 (issue 3's first Sonine value). Tolerance: 3 standard errors over 8 stretches,
+    // a2 = −0.0146 (first Sonine, van Noije & Ernst 1998). Tolerance: 3 standard errors over 8 stretches,
     // plus 15% of the a2 correction (first-Sonine accuracy).
     let (n, phi, alpha) = (6000, 0.01, 0.9);
     for neighbourhood in NEIGHBOURHOODS {

@@ -27,20 +27,13 @@ fn plates_box(dim: Dim, gas: usize, phi: f64, neighbourhood: Neighbourhood) -> M
             bottom: plate(1.0, 1.5, 0.0),
             top: plate(0.3, 3.3, 2.0),
         },
-        alpha: 1.0,
-        alpha0: 1.0,
         mu: 2.0,
         omega: 1.5,
         impurity_alpha: Some(1.0),
         gravity: 0.05,
-        tc: 0.0,
-        cell_occupancy: granseg_core::params::DEFAULT_CELL_OCCUPANCY,
         neighbourhood,
-        kicks: None,
-        mean_free_path: 1.0,
-        sample_interval: f64::INFINITY,
         seed: 3,
-        stream: 0,
+        ..MdSetup::default()
     })
     .expect("placement")
 }

@@ -4,7 +4,6 @@
 //! input, or a damaged one, is refused.
 
 // Shared with slab.rs, which uses the rest of it.
-#[allow(dead_code)]
 mod common;
 
 use common::{input, params, run, Silent};

@@ -3,8 +3,6 @@
 //! file and the OS error, and keeps the checkpoint, from which the same run writes the set
 //! once there is room.
 
-// Shared with the other run tests, which use the rest of it.
-#[allow(dead_code)]
 mod common;
 
 use common::{input, params, run, Silent};

@@ -30,18 +30,6 @@ pub fn barodiffusion(m: &Mechanics, case: Case) -> Result<f64, TheoryError> {
     Ok(barodiffusion_at(m, chi(m, case)?))
 }
 
-/// The segregation gradient ∂y ln(n0/n) = −Λ ∂y ln T − Λ_p ∂y ln p, for the local
-/// logarithmic gradients of the temperature and the pressure.
-pub fn segregation_gradient(lambda: f64, lambda_p: f64, dln_t: f64, dln_p: f64) -> f64 {
-    -lambda * dln_t - lambda_p * dln_p
-}
-
-/// The hydrostatic ∂y ln p = −m g/T of a gas of mass m = 1 at temperature `t` under the
-/// acceleration g along −y (the tracer limit: the gas alone carries the weight).
-pub fn hydrostatic_log_gradient(g: f64, t: f64) -> f64 {
-    -g / t
-}
-
 /// p(y)/p(y_0) of a gas at temperatures `t` at the increasing positions `y` under gravity
 /// `g` along −y: ln p = −g ∫ dy/T, by the trapezoidal rule (exact for uniform T).
 pub fn hydrostatic_pressure(y: &[f64], t: &[f64], g: f64) -> Vec<f64> {
@@ -76,6 +64,18 @@ pub fn impurity_fraction(n: &[f64], t: &[f64], p: &[f64], lambda: f64, lambda_p:
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The segregation gradient ∂y ln(n0/n) = −Λ ∂y ln T − Λ_p ∂y ln p, for the local
+    /// logarithmic gradients of the temperature and the pressure.
+    fn segregation_gradient(lambda: f64, lambda_p: f64, dln_t: f64, dln_p: f64) -> f64 {
+        -lambda * dln_t - lambda_p * dln_p
+    }
+
+    /// The hydrostatic ∂y ln p = −m g/T of a gas of mass m = 1 at temperature `t` under the
+    /// acceleration g along −y (the tracer limit: the gas alone carries the weight).
+    fn hydrostatic_log_gradient(g: f64, t: f64) -> f64 {
+        -g / t
+    }
     use crate::{lambda_at, Dim};
 
     #[test]

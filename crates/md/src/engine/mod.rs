@@ -39,6 +39,8 @@ use granseg_theory::Dim;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
+#[cfg(any(test, feature = "test-support"))]
+mod checks;
 mod cubes;
 mod dynamics;
 mod events;
@@ -159,6 +161,36 @@ pub struct MdSetup {
     pub sample_interval: f64,
     pub seed: u64,
     pub stream: usize,
+}
+
+impl Default for MdSetup {
+    /// An elastic periodic cube of 1000 spheres at the paper's φ = 0.0071, with nothing else
+    /// on (no impurities, walls, gravity, noise or TC model): the base that tests and
+    /// benchmarks change a few fields of (`MdSetup { gas: 20000, ..MdSetup::default() }`).
+    fn default() -> Self {
+        MdSetup {
+            dim: Dim::Three,
+            gas: 1000,
+            impurities: 0,
+            phi: 0.0071,
+            height: None,
+            boundary: Boundary::Periodic,
+            alpha: 1.0,
+            alpha0: 1.0,
+            mu: 1.0,
+            omega: 1.0,
+            impurity_alpha: None,
+            gravity: 0.0,
+            tc: 0.0,
+            cell_occupancy: granseg_core::params::DEFAULT_CELL_OCCUPANCY,
+            neighbourhood: Neighbourhood::Lists,
+            kicks: None,
+            mean_free_path: 1.0,
+            sample_interval: f64::INFINITY,
+            seed: 1,
+            stream: 0,
+        }
+    }
 }
 
 /// A particle of a scanned cell and the image code of its cell (see `Span`).

@@ -26,19 +26,14 @@ fn slab(dim: Dim, seed: u64, neighbourhood: Neighbourhood) -> Md {
         alpha0: 0.8,
         mu: 2.0,
         omega: 1.5,
-        impurity_alpha: None,
-        gravity: 0.0,
         tc: 1e-5,
-        cell_occupancy: 0.6,
         neighbourhood,
         kicks: Some(Kicks {
             interval: 0.3,
             memory: 10.0,
         }),
-        mean_free_path: 1.0,
-        sample_interval: f64::INFINITY,
         seed,
-        stream: 0,
+        ..MdSetup::default()
     })
     .expect("placement");
     md.advance_to(5.0, None);
@@ -55,7 +50,6 @@ fn moving_walls_start_the_flow_profile() {
         speed,
     };
     let md = Md::new(MdSetup {
-        dim: Dim::Three,
         gas: 3000,
         impurities: 1,
         phi: 0.05,
@@ -66,18 +60,9 @@ fn moving_walls_start_the_flow_profile() {
         },
         alpha: 0.9,
         alpha0: 0.9,
-        mu: 1.0,
-        omega: 1.0,
-        impurity_alpha: None,
-        gravity: 0.0,
         tc: 1e-5,
-        cell_occupancy: 0.6,
-        neighbourhood: Neighbourhood::Lists,
-        kicks: None,
-        mean_free_path: 1.0,
-        sample_interval: f64::INFINITY,
         seed: 4,
-        stream: 0,
+        ..MdSetup::default()
     })
     .expect("placement");
     let quarter = 0.25 * md.length[1];
@@ -152,29 +137,16 @@ fn a_ball_on_a_vibrating_plate_follows_the_bouncing_ball_map() {
         restitution: 1.0,
     };
     let mut md = Md::new(MdSetup {
-        dim: Dim::Three,
         gas: 1,
-        impurities: 0,
         phi: 0.0005,
         height: Some(60.0),
         boundary: Boundary::Plates {
             bottom: plate,
             top: still,
         },
-        alpha: 1.0,
-        alpha0: 1.0,
-        mu: 1.0,
-        omega: 1.0,
-        impurity_alpha: None,
         gravity: g,
-        tc: 0.0,
-        cell_occupancy: 0.6,
-        neighbourhood: Neighbourhood::Lists,
-        kicks: None,
-        mean_free_path: 1.0,
-        sample_interval: f64::INFINITY,
         seed: 2,
-        stream: 0,
+        ..MdSetup::default()
     })
     .expect("placement");
     let floor = -0.5 * md.length[1] + 0.5;

@@ -1,4 +1,6 @@
-//! Helpers shared by the run tests: inputs from TOML text and a silent observer.
+//! Helpers shared by the run tests (each file uses some of them): inputs from TOML text and a
+//! silent observer.
+#![allow(dead_code)]
 
 use granseg_core::{Config, Parameters};
 use granseg_sim::{Observer, Outcome};

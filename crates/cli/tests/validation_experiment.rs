@@ -45,8 +45,10 @@ fn the_simulated_experiment_shows_what_gravity_does() {
     );
     // The weight of the gas rests on the hot plate: P_yy plus the weight above is flat in the
     // bulk of every point that has one (summary.json of each point judges it).
+    // Each point samples at least 10 blocks, so the flatness is known: null would be a
+    // failure to judge, not a pass.
     for p in points.iter().filter(|p| p["not_analysed"].is_null()) {
-        assert_ne!(p["pyy_flat"], Value::Bool(false), "{p}");
+        assert_eq!(p["pyy_flat"], Value::Bool(true), "{p}");
     }
     // Where gravity is strongest with a bulk left (walls only at Γ/g = 100, the noise at the
     // paper's drive), its pressure term is larger than the thermal one: the measured Λ moves

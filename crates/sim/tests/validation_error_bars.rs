@@ -3,8 +3,6 @@
 //! run samples a fixed length or until a target error (marked #[ignore]: CI's release
 //! validation step; the offline study behind it, DSMC and MD, is in docs/VALIDATION.md).
 
-// Shared with the other run tests, which use the rest of it.
-#[allow(dead_code)]
 mod common;
 use common::{input, params};
 use granseg_sim::Outcome;
