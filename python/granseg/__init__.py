@@ -202,7 +202,8 @@ class Result:
     """A finished simulation: `summary` (the summary.json content), `profiles` (NumPy arrays
     per bin, the columns of profiles.csv: y in mean free paths, n, u_x, T, P_xx, P_yy, P_zz
     (0 in d = 2), P_xy, q_y, q_y_sampled, P_yy_flux, P_xy_flux, cooling_rate, forcing_rate,
-    zeta_star, n0, u0_x, T0, chi, in_bulk), `snapshots` (MD runs with ``output.snapshots = True``: one dict per frame of
+    zeta_star, n0, u0_x, T0, chi, q_x, P0_xx, P0_yy, P0_zz, P0_xy, q0_x, q0_y, in_bulk: the impurity's
+    stress P0_ij/n0 and heat flux q0/n0 per impurity, about the gas's flow), `snapshots` (MD runs with ``output.snapshots = True``: one dict per frame of
     replica 0 with time in mean free times, lengths (sigma) and periodic axes of the box, and
     per particle kind (0 gas, 1 impurity), radius, positions and velocities as (N, 3) arrays
     in sigma and sqrt(T-/m), y from -L_y/2 to L_y/2 with L_y the wall separation in sigma),
@@ -236,6 +237,12 @@ class Result:
     heat_flux_spread_noise = property(
         lambda self: self.summary["heat_flux_spread_noise"],
         doc="The spread of q_y that the run's noise alone would give (a flat q_y's expected spread).",
+    )
+    moments = property(
+        lambda self: self.summary["moments"],
+        doc="The bulk's reduced pressure tensors of the gas (gas_pressure: P*_ij = sum P_ij / sum nT) and of "
+        "the impurity about the gas's flow (impurity_pressure: P0*_ij = sum n0 P0_ij/n0 / sum n0 T), each with "
+        "xx, yy, zz, xy, and the bulk means of q_x, q0_x/n0, q0_y/n0.",
     )
     pyy_spread_noise = property(
         lambda self: self.summary["pyy_spread_noise"],

@@ -155,7 +155,7 @@ pub type ProfileColumn = (&'static str, fn(&BinProfile) -> f64);
 
 /// The numeric columns of `profiles.csv`, in order; the last column, `in_bulk`, marks the
 /// bins of the bulk region (docs/OUTPUTS.md says what each is).
-pub const PROFILE_COLUMNS: [ProfileColumn; 19] = [
+pub const PROFILE_COLUMNS: [ProfileColumn; 26] = [
     ("y", |b| b.y),
     ("n", |b| b.n),
     ("u_x", |b| b.u_x),
@@ -175,6 +175,13 @@ pub const PROFILE_COLUMNS: [ProfileColumn; 19] = [
     ("u0_x", |b| b.u0_x),
     ("T0", |b| b.t0),
     ("chi", |b| b.chi),
+    ("q_x", |b| b.q_x),
+    ("P0_xx", |b| b.p0_xx),
+    ("P0_yy", |b| b.p0_yy),
+    ("P0_zz", |b| b.p0_zz),
+    ("P0_xy", |b| b.p0_xy),
+    ("q0_x", |b| b.q0_x),
+    ("q0_y", |b| b.q0_y),
 ];
 
 /// The column of `profiles.csv` after [`PROFILE_COLUMNS`]: 1 for a bin of the bulk, else 0.

@@ -8,10 +8,11 @@
 
 use serde::{Deserialize, Serialize};
 
-/// Gas moments per bin: count, vx, vy, vz, vx², vy², vz², vx vy, v² vy.
-pub const GAS_MOMENTS: usize = 9;
-/// Impurity moments per bin: count, vx, vy, vz, v².
-pub const IMPURITY_MOMENTS: usize = 5;
+/// Gas moments per bin: count, vx, vy, vz, vx², vy², vz², vx vy, v² vy, v² vx.
+pub const GAS_MOMENTS: usize = 10;
+/// Impurity moments per bin: count, vx, vy, vz, v², vx², vy², vz², vx vy, v² vx, v² vy
+/// (lab frame: the analysis takes them about the gas's local flow).
+pub const IMPURITY_MOMENTS: usize = 11;
 /// Exact kinetic fluxes through the bin boundaries (lab frame): mass, x-momentum,
 /// y-momentum, energy m v²/2.
 pub const PLANE_FLUXES: usize = 4;
@@ -101,6 +102,7 @@ impl Block {
         m[6] += v[2] * v[2];
         m[7] += v[0] * v[1];
         m[8] += v2 * v[1];
+        m[9] += v2 * v[0];
     }
 
     /// One impurity at position y with velocity v.
@@ -108,11 +110,18 @@ impl Block {
     pub fn add_impurity(&mut self, y: f64, v: [f64; 3]) {
         let b = self.geometry.bin(y);
         let m = &mut self.impurity[b];
+        let v2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
         m[0] += 1.0;
         m[1] += v[0];
         m[2] += v[1];
         m[3] += v[2];
-        m[4] += v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+        m[4] += v2;
+        m[5] += v[0] * v[0];
+        m[6] += v[1] * v[1];
+        m[7] += v[2] * v[2];
+        m[8] += v[0] * v[1];
+        m[9] += v2 * v[0];
+        m[10] += v2 * v[1];
     }
 
     /// A gas particle of weight w crossing plane k upward (`sign` = 1) or downward (−1).

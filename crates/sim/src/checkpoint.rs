@@ -20,7 +20,7 @@ use std::time::Duration;
 
 /// The layout of the saved state: raise it with every change to what an engine or the run
 /// saves, so that an older checkpoint is refused by name rather than misread.
-const FORMAT: u32 = 5;
+const FORMAT: u32 = 6;
 
 /// The granseg version and checkpoint format a checkpoint is written with.
 fn written_by() -> String {

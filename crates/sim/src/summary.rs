@@ -57,6 +57,9 @@ pub struct Summary {
     pub t32_slope: Option<f64>,
     pub t32_residual: Option<f64>,
     pub bulk: BulkRegion,
+    /// The bulk's reduced pressure tensors of the gas and the impurity (about the gas's flow)
+    /// and its mean heat fluxes q_x, q0_x/n0, q0_y/n0.
+    pub moments: Moments,
     /// χ and Λ for half, once and twice the bulk exclusion.
     pub sensitivity: Vec<Sensitivity>,
     /// Λ over windows of a third of the bulk.
@@ -232,6 +235,39 @@ pub struct BulkRegion {
     pub bins: usize,
 }
 
+/// A symmetric tensor's components in the slab's axes (zz is 0 in d = 2).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Tensor {
+    pub xx: Option<f64>,
+    pub yy: Option<f64>,
+    pub zz: Option<f64>,
+    pub xy: Option<f64>,
+}
+
+impl Tensor {
+    fn of(c: [f64; 4]) -> Self {
+        Tensor {
+            xx: finite(c[0]),
+            yy: finite(c[1]),
+            zz: finite(c[2]),
+            xy: finite(c[3]),
+        }
+    }
+}
+
+/// The bulk's stresses and heat fluxes (`granseg_core::analysis::BulkMoments`): P*_ij =
+/// Σ P_ij/Σ nT, P0*_ij = Σ n0 (P0_ij/n0)/Σ n0 T (the impurity's stress about the gas's flow, in
+/// the gas's temperature), and the bulk means of q_x (n̄ T−^{3/2}), q0_x/n0 and q0_y/n0
+/// (T−^{3/2}).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Moments {
+    pub gas_pressure: Tensor,
+    pub impurity_pressure: Tensor,
+    pub q_x: Option<f64>,
+    pub q0_x: Option<f64>,
+    pub q0_y: Option<f64>,
+}
+
 /// χ and Λ for one bulk exclusion.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Sensitivity {
@@ -395,6 +431,13 @@ impl Finished<'_> {
                 y_min: a.bulk.y_min,
                 y_max: a.bulk.y_max,
                 bins: a.bulk.last - a.bulk.first + 1,
+            },
+            moments: Moments {
+                gas_pressure: Tensor::of(a.moments.gas_pressure),
+                impurity_pressure: Tensor::of(a.moments.impurity_pressure),
+                q_x: finite(a.moments.q_x),
+                q0_x: finite(a.moments.q0_x),
+                q0_y: finite(a.moments.q0_y),
             },
             sensitivity: a
                 .sensitivity

@@ -323,3 +323,54 @@ fn a_state_without_a_bulk_ends_after_the_fewest_blocks() {
         assert_eq!(n, 10 + 1 + 10, "{engine}: {n} checks");
     }
 }
+
+/// An impurity identical to the gas, sheared (Case II): its stress and heat flux per impurity
+/// about the gas's flow are the gas's per particle, bin by bin. The test: the mean over the
+/// bulk bins of the difference, within 4 standard errors from the scatter of the bins'
+/// differences (bins two mean free paths wide are close to independent); and the shear
+/// stress itself, resolved (above 5 of those errors), so that a sign or frame error shows.
+#[test]
+fn an_identical_tracer_has_the_gas_stress_and_heat_flux() {
+    let lengths = "particles = 4000\nwarmup = 100\nsample = 300\nreplicas = 2";
+    let p = params(&input(
+        "II",
+        0.9,
+        0.9,
+        1.0,
+        15.0,
+        5.0,
+        lengths,
+        "[dsmc]\nimpurities = 8000",
+    ));
+    let o = run(&p);
+    let bulk: Vec<&granseg_core::analysis::BinProfile> = {
+        let b = &o.analysis.bulk;
+        o.analysis.profiles[b.first..=b.last].iter().collect()
+    };
+    let differences = |name: &str,
+                       tracer: &dyn Fn(&granseg_core::analysis::BinProfile) -> f64,
+                       gas: &dyn Fn(&granseg_core::analysis::BinProfile) -> f64| {
+        let d: Vec<f64> = bulk.iter().map(|b| tracer(b) - gas(b) / b.n).collect();
+        let k = d.len() as f64;
+        let mean = d.iter().sum::<f64>() / k;
+        let error = (d.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (k - 1.0) / k).sqrt();
+        assert!(mean.abs() < 4.0 * error, "{name}: tracer − gas = {mean} ± {error}");
+        error
+    };
+    differences("P_xx", &|b| b.p0_xx, &|b| b.p_xx);
+    differences("P_yy", &|b| b.p0_yy, &|b| b.p_yy);
+    differences("P_zz", &|b| b.p0_zz, &|b| b.p_zz);
+    let xy_error = differences("P_xy", &|b| b.p0_xy, &|b| b.p_xy);
+    differences("q_x", &|b| b.q0_x, &|b| b.q_x);
+    differences("q_y", &|b| b.q0_y, &|b| b.q_y_sampled);
+    let shear = bulk.iter().map(|b| b.p0_xy).sum::<f64>() / bulk.len() as f64;
+    assert!(shear.abs() > 5.0 * xy_error, "P0_xy = {shear} ± {xy_error}");
+    // The summary's reduced tensors: the tracer's P0*_ij is the gas's P*_ij (within the same
+    // errors, relative to T ~ 2), and its trace over d is χ about the gas's flow, ~1.
+    let m = &o.summary.moments;
+    let (gas, tracer) = (&m.gas_pressure, &m.impurity_pressure);
+    for (g, t) in [(gas.xx, tracer.xx), (gas.yy, tracer.yy), (gas.xy, tracer.xy)] {
+        let (g, t) = (g.unwrap(), t.unwrap());
+        assert!((g - t).abs() < 0.02, "P*: gas {g}, tracer {t}");
+    }
+}
