@@ -201,7 +201,7 @@ def _plain(settings: Mapping[str, Any], prefix: str = "") -> Dict[str, Any]:
 class Result:
     """A finished simulation: `summary` (the summary.json content), `profiles` (NumPy arrays
     per bin, the columns of profiles.csv: y in mean free paths, n, u_x, T, P_xx, P_yy, P_zz
-    (0 in d = 2), P_xy, q_y, q_y_sampled, P_yy_flux, P_xy_flux, cooling_rate, forcing_rate,
+    (0 in d = 2), P_xy, q_y, q_y_sampled, P_yy_flux, P_xy_flux, cooling_rate, forcing_rate, exchange_rate,
     zeta_star, n0, u0_x, T0, chi, q_x, P0_xx, P0_yy, P0_zz, P0_xy, q0_x, q0_y, in_bulk: the impurity's
     stress P0_ij/n0 and heat flux q0/n0 per impurity, about the gas's flow), `snapshots` (MD runs with ``output.snapshots = True``: one dict per frame of
     replica 0 with time in mean free times, lengths (sigma) and periodic axes of the box, and

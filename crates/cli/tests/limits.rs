@@ -146,6 +146,62 @@ fn the_largest_profile_table_runs_under_ulimit_v_in_every_format() {
     }
 }
 
+/// A tmpfs of `kib` kB mounted on `dir` (the tests run as root where they can mount; false
+/// elsewhere, where root could).
+fn mount_tmpfs(dir: &Path, kib: u32) -> bool {
+    let mounted = Command::new("mount")
+        .args([
+            "-t",
+            "tmpfs",
+            "-o",
+            &format!("size={kib}k"),
+            "tmpfs",
+            dir.to_str().unwrap(),
+        ])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    // SAFETY: geteuid has no preconditions.
+    assert!(mounted || unsafe { libc::geteuid() } != 0, "root can mount a tmpfs");
+    mounted
+}
+
+/// A sweep whose points cannot be written (a 16 kB tmpfs: the sweep file and the locks fit,
+/// the points' checkpoints and outputs do not) reports the failure and leaves no hidden
+/// `points/.<id>.tmp/` behind (it did until a rerun).
+#[test]
+fn a_full_disk_leaves_no_hidden_point_folders() {
+    let dir = scratch("full-sweep");
+    let disk = dir.join("disk");
+    std::fs::create_dir(&disk).unwrap();
+    if !mount_tmpfs(&disk, 16) {
+        eprintln!("skipped: mounting a tmpfs needs root");
+        return;
+    }
+    let path = dir.join("sweep.toml");
+    let text = common::sweep_of("[sweep.vary]\n\"impurity.mu\" = [0.5, 2.0]", &input("dsmc", 2000));
+    std::fs::write(&path, text).unwrap();
+    let out = disk.join("sweep");
+    let o = Command::new(env!("CARGO_BIN_EXE_granseg"))
+        .args([
+            "sweep",
+            path.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ])
+        .output()
+        .unwrap();
+    let points: Vec<String> = std::fs::read_dir(out.join("points"))
+        .map(|d| d.map(|e| e.unwrap().file_name().into_string().unwrap()).collect())
+        .unwrap_or_default();
+    Command::new("umount").arg(&disk).status().unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("No space left on device"), "{stderr}");
+    assert!(points.iter().all(|n| !n.ends_with(".tmp")), "left behind: {points:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// A folder on a file system of 16 kB (a tmpfs, mounted where the tests run as root): the
 /// run's files and its checkpoint cannot be written. The numbers are printed first, the
 /// folder the run made is removed, and the exit code is 74 (not 2: the input was good).
@@ -154,13 +210,7 @@ fn a_full_disk_at_the_end_prints_the_result_and_leaves_nothing() {
     let dir = scratch("full");
     let disk = dir.join("disk");
     std::fs::create_dir(&disk).unwrap();
-    let mounted = Command::new("mount")
-        .args(["-t", "tmpfs", "-o", "size=16k", "tmpfs", disk.to_str().unwrap()])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if !mounted {
-        // SAFETY: geteuid has no preconditions.
-        assert_ne!(unsafe { libc::geteuid() }, 0, "root can mount a tmpfs");
+    if !mount_tmpfs(&disk, 16) {
         eprintln!("skipped: mounting a tmpfs needs root");
         return;
     }

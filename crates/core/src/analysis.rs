@@ -47,6 +47,10 @@ pub struct BinProfile {
     pub cooling_rate: f64,
     /// Local forcing rate (energy injected per unit volume and time over (d/2) n T).
     pub forcing_rate: f64,
+    /// Local exchange rate: the energy the gas loses to the impurities in their collisions,
+    /// per unit volume and time over (d/2) n T (MD; zero in DSMC's Boltzmann–Lorentz gas).
+    /// In Case I the noise makes good cooling and exchange together.
+    pub exchange_rate: f64,
     /// ζ/ν with ν = n σ^{d−1} √(2T/m): compare with the theory's ζ*.
     pub zeta_star: f64,
     pub n0: f64,
@@ -281,6 +285,7 @@ pub fn profiles(block: &Block, ctx: &Context) -> Vec<BinProfile> {
                 weight_below,
                 cooling_rate,
                 forcing_rate: block.forcing[b] * rate_norm / thermal,
+                exchange_rate: block.exchange[b] * rate_norm / thermal,
                 zeta_star: cooling_rate / nu,
                 n0: im[0] / block.impurity_particle_snapshots * g.h / width,
                 u0_x: u0[0],

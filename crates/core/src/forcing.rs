@@ -1,8 +1,10 @@
 //! The Case I white-noise forcing (VGK14 sec. III.A), the same in both engines.
 //!
 //! The noise is a Fokker–Planck term −½ξ²∂²/∂v² acting alike on gas and impurities, with an
-//! intensity ξ²(y) that keeps the heat flux uniform (VGK14 eq. qbal): in each slab the energy
-//! injected equals, on time average, the energy the gas loses in collisions there. Each slab
+//! intensity ξ²(y) that keeps the heat flux uniform (VGK14 eq. qbal, sec. IV's "energy inputs
+//! in the simulations"): in each slab the energy injected equals, on time average, the energy
+//! the gas loses in collisions there, with one another and (MD, whose gas feels its
+//! impurities) to the impurities, so that the gas's whole energy balance is uniform. Each slab
 //! (a DSMC collision cell, an MD layer of cells) keeps running averages, with a memory of
 //! `memory` kicks, of the gas energy L̄ lost there between two kicks and of its gas count N̄;
 //! at a kick every particle of the slab gets an independent Gaussian velocity change of

@@ -155,7 +155,7 @@ pub type ProfileColumn = (&'static str, fn(&BinProfile) -> f64);
 
 /// The numeric columns of `profiles.csv`, in order; the last column, `in_bulk`, marks the
 /// bins of the bulk region (docs/OUTPUTS.md says what each is).
-pub const PROFILE_COLUMNS: [ProfileColumn; 26] = [
+pub const PROFILE_COLUMNS: [ProfileColumn; 27] = [
     ("y", |b| b.y),
     ("n", |b| b.n),
     ("u_x", |b| b.u_x),
@@ -170,6 +170,7 @@ pub const PROFILE_COLUMNS: [ProfileColumn; 26] = [
     ("P_xy_flux", |b| b.p_xy_flux),
     ("cooling_rate", |b| b.cooling_rate),
     ("forcing_rate", |b| b.forcing_rate),
+    ("exchange_rate", |b| b.exchange_rate),
     ("zeta_star", |b| b.zeta_star),
     ("n0", |b| b.n0),
     ("u0_x", |b| b.u0_x),

@@ -68,6 +68,9 @@ pub struct Block {
     pub cooling: Vec<f64>,
     /// Weighted energy injected into the gas by the forcing, per bin.
     pub forcing: Vec<f64>,
+    /// Weighted energy the gas lost to the impurities in their collisions, per bin (MD; zero
+    /// in DSMC, whose gas does not feel the impurities).
+    pub exchange: Vec<f64>,
 }
 
 impl Block {
@@ -84,6 +87,7 @@ impl Block {
             planes: vec![[0.0; PLANE_FLUXES]; b + 1],
             cooling: vec![0.0; b],
             forcing: vec![0.0; b],
+            exchange: vec![0.0; b],
         }
     }
 
@@ -212,11 +216,14 @@ impl Block {
         add_rows(&mut self.gas, &other.gas);
         add_rows(&mut self.impurity, &other.impurity);
         add_rows(&mut self.planes, &other.planes);
-        for (a, b) in self.cooling.iter_mut().zip(&other.cooling) {
-            *a += b;
-        }
-        for (a, b) in self.forcing.iter_mut().zip(&other.forcing) {
-            *a += b;
+        for (mine, theirs) in [
+            (&mut self.cooling, &other.cooling),
+            (&mut self.forcing, &other.forcing),
+            (&mut self.exchange, &other.exchange),
+        ] {
+            for (a, b) in mine.iter_mut().zip(theirs) {
+                *a += b;
+            }
         }
     }
 }

@@ -106,6 +106,52 @@ fn md_agrees_with_dsmc_in_case_ii_at_strong_inelasticity() {
     assert_agree(&md, &dsmc, "lambda", 0.0);
 }
 
+/// The paper's thermostat (VGK14 sec. IV): the Case I noise makes good the gas's whole energy
+/// loss, to itself and to the impurities, so that 10% real impurities identical to the gas
+/// (μ = ω = 1, α0 = α = 0.9, colliding with each other too) are the gas: q_y flat within 3
+/// times its noise, χ = 1 and Λ = 0 within 3 errors, no allowance. (A noise that saw the gas–gas
+/// losses alone left q_y 20% uneven, 48 times its noise: docs/VALIDATION.md.)
+#[test]
+#[ignore = "validation: ~40 s in release"]
+fn md_identical_impurities_at_ten_percent_are_the_gas() {
+    let run_text = "particles = 10000\nwarmup = 400\nsample = 400";
+    let md_table = "[md]\nimpurities = 1000\nimpurity_alpha = 0.9";
+    let mut p = params(&input("I", 0.9, 0.9, 1.0, 15.0, 5.0, run_text, md_table));
+    p.engine = granseg_core::Engine::Md;
+    let o = run(&p);
+    let (chi, chi_err) = (num(&o, "chi"), num(&o, "chi_err"));
+    let (lambda, lambda_err) = (num(&o, "lambda"), num(&o, "lambda_err"));
+    assert!((chi - 1.0).abs() < 3.0 * chi_err, "χ = {chi} ± {chi_err}");
+    assert!(lambda.abs() < 3.0 * lambda_err, "Λ = {lambda} ± {lambda_err}");
+    assert_q_y_flat(&o);
+}
+
+/// The run: 4% impurities of mass 0.5 (α = α0 = 0.9, 10000 particles, warmup 400,
+/// sample 400, two replicas): q_y's bulk spread within 3 times its noise (it was 13.4%
+/// against a noise of 0.8% when the exchange with the impurities went unaccounted).
+#[test]
+#[ignore = "validation: ~35 s in release"]
+fn md_light_impurities_at_four_percent_keep_q_y_flat() {
+    let mut p = params(&input(
+        "I",
+        0.9,
+        0.9,
+        0.5,
+        15.0,
+        5.0,
+        "particles = 10000\nwarmup = 400\nsample = 400",
+        "[md]\nimpurities = 400",
+    ));
+    p.engine = granseg_core::Engine::Md;
+    assert_q_y_flat(&run(&p));
+}
+
+/// q_y's bulk spread within 3 times the spread its noise alone would give.
+fn assert_q_y_flat(o: &Outcome) {
+    let (spread, noise) = (num(o, "heat_flux_spread"), num(o, "heat_flux_spread_noise"));
+    assert!(spread < 3.0 * noise, "q_y spread {spread} against its noise {noise}");
+}
+
 /// MD and DSMC runs at α = α0 = `alpha`, μ = 2, h = 15, T+/T− = 5 in `case` (the paper's
 /// point at α = 0.9).
 fn md_and_dsmc(case: &str, alpha: f64, run_text: &str, md_table: &str) -> (Outcome, Outcome) {

@@ -121,6 +121,26 @@ impl Md {
             }
         } else {
             self.impurity_collisions += 1;
+            self.count_exchange([i, j], before, block);
+        }
+    }
+
+    /// A gas–impurity collision's exchange: the energy the gas particle lost to the impurity
+    /// (negative if it gained) joins its slab's loss, which the Case I noise makes good (the
+    /// paper's thermostat keeps the gas's whole energy balance uniform), and its bin's
+    /// `exchange` sum. `before` holds the pair's v² before the collision; nothing for two
+    /// impurities.
+    fn count_exchange(&mut self, pair: [usize; 2], before: [f64; 2], block: &mut Option<&mut Block>) {
+        let Some(k) = (0..2).find(|&k| self.p[pair[k]].kind == 0) else {
+            return;
+        };
+        let gas = pair[k];
+        let lost = 0.5 * self.kinds[0].mass * (before[k] - dot(self.p[gas].v, self.p[gas].v));
+        let slab = self.slab_of(self.p[gas].r[1]);
+        self.pending_loss[slab] += lost;
+        if let Some(b) = block.as_deref_mut() {
+            let bin = b.geometry.bin(self.p[gas].r[1] / self.setup.mean_free_path);
+            b.exchange[bin] += lost * self.weight();
         }
     }
 

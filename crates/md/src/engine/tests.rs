@@ -192,3 +192,54 @@ fn a_ball_on_a_vibrating_plate_follows_the_bouncing_ball_map() {
         bounces += 1;
     }
 }
+
+/// The gas's energy bookkeeping in a periodic box with 10% impurities of mass 2 (restitution
+/// 0.8 with the gas) and the Case I noise: what the gas's kinetic energy changed by over a
+/// sampled stretch is what the kicks gave it, less what it lost in collisions with itself
+/// (`cooling`) and to the impurities (`exchange`), to round-off; and the exchange is a
+/// share of it that matters, so that a noise blind to it leaves the gas short.
+#[test]
+fn the_gas_energy_changes_by_forcing_less_cooling_and_exchange() {
+    let mut md = Md::new(MdSetup {
+        gas: 3000,
+        impurities: 300,
+        phi: 0.05,
+        alpha: 0.9,
+        alpha0: 0.8,
+        mu: 2.0,
+        kicks: Some(Kicks {
+            interval: 0.3,
+            memory: 10.0,
+        }),
+        seed: 9,
+        ..MdSetup::default()
+    })
+    .expect("placement");
+    md.advance_to(md.time() + 20.0, None);
+    let gas_energy = |md: &Md| -> f64 {
+        md.p.iter()
+            .zip(md.velocities())
+            .filter(|(p, _)| p.kind == 0)
+            .map(|(_, v)| 0.5 * md.kinds[0].mass * dot(v, v))
+            .sum()
+    };
+    let lam = md.setup.mean_free_path;
+    let mut block = granseg_core::Block::new(granseg_core::Geometry {
+        h: md.length[1] / lam,
+        bins: 8,
+    });
+    let e0 = gas_energy(&md);
+    md.advance_to(md.time() + 40.0, Some(&mut block));
+    let e1 = gas_energy(&md);
+    let total = |sums: &[f64]| sums.iter().sum::<f64>() / md.weight();
+    let (forcing, cooling, exchange) = (total(&block.forcing), total(&block.cooling), total(&block.exchange));
+    assert!(
+        (e1 - e0 - (forcing - cooling - exchange)).abs() < 1e-9 * e0,
+        "ΔE = {} against forcing {forcing} − cooling {cooling} − exchange {exchange}",
+        e1 - e0
+    );
+    assert!(
+        exchange > 0.02 * cooling,
+        "exchange {exchange} against cooling {cooling}"
+    );
+}
