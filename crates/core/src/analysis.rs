@@ -194,6 +194,12 @@ pub enum AnalysisError {
 impl fmt::Display for AnalysisError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
+            AnalysisError::ThinBulk { exclusion, bins: 0 } => write!(
+                f,
+                "the bulk region (excluding {exclusion} local mean free paths at each wall) holds 0 bins: \
+                 no bulk, a result of the state (the gas by the walls is so thin that their exclusion spans \
+                 the slab), not of the run's length; a lower output.bulk_exclusion analyses it anyway"
+            ),
             AnalysisError::ThinBulk { exclusion, bins } => write!(
                 f,
                 "the bulk region (excluding {exclusion} local mean free paths at each wall) holds {bins} bins; \
