@@ -6,7 +6,9 @@ use common::{input, json, num, params, run};
 use granseg_sim::Outcome;
 
 // Bounds measured with seeds 7, 1, 2, 3 (docs/VALIDATION.md, "MD against DSMC at the paper's
-// point" and "at strong inelasticity"); χ and Λ are otherwise within 3 combined errors.
+// point" and "at strong inelasticity"); χ and Λ are otherwise within 3 combined errors. The
+// Case I differences quoted were measured before MD's thermostat of 0.5.0 (its noise now makes
+// good the exchange with the impurities); at seed 7 the tests pass with it.
 
 /// Case II at α = 0.9: MD's χ above DSMC's by up to 0.7 of a combined error, from the finite
 /// density (g(σ) − 1 ≈ 0.018 at φ = 0.0071), relative to DSMC's χ.
@@ -114,11 +116,8 @@ fn md_agrees_with_dsmc_in_case_ii_at_strong_inelasticity() {
 #[test]
 #[ignore = "validation: ~40 s in release"]
 fn md_identical_impurities_at_ten_percent_are_the_gas() {
-    let run_text = "particles = 10000\nwarmup = 400\nsample = 400";
     let md_table = "[md]\nimpurities = 1000\nimpurity_alpha = 0.9";
-    let mut p = params(&input("I", 0.9, 0.9, 1.0, 15.0, 5.0, run_text, md_table));
-    p.engine = granseg_core::Engine::Md;
-    let o = run(&p);
+    let o = md_run("I", 0.9, 1.0, "particles = 10000\nwarmup = 400\nsample = 400", md_table);
     let (chi, chi_err) = (num(&o, "chi"), num(&o, "chi_err"));
     let (lambda, lambda_err) = (num(&o, "lambda"), num(&o, "lambda_err"));
     assert!((chi - 1.0).abs() < 3.0 * chi_err, "χ = {chi} ± {chi_err}");
@@ -132,18 +131,8 @@ fn md_identical_impurities_at_ten_percent_are_the_gas() {
 #[test]
 #[ignore = "validation: ~35 s in release"]
 fn md_light_impurities_at_four_percent_keep_q_y_flat() {
-    let mut p = params(&input(
-        "I",
-        0.9,
-        0.9,
-        0.5,
-        15.0,
-        5.0,
-        "particles = 10000\nwarmup = 400\nsample = 400",
-        "[md]\nimpurities = 400",
-    ));
-    p.engine = granseg_core::Engine::Md;
-    assert_q_y_flat(&run(&p));
+    let run_text = "particles = 10000\nwarmup = 400\nsample = 400";
+    assert_q_y_flat(&md_run("I", 0.9, 0.5, run_text, "[md]\nimpurities = 400"));
 }
 
 /// q_y's bulk spread within 3 times the spread its noise alone would give.
@@ -155,11 +144,16 @@ fn assert_q_y_flat(o: &Outcome) {
 /// MD and DSMC runs at α = α0 = `alpha`, μ = 2, h = 15, T+/T− = 5 in `case` (the paper's
 /// point at α = 0.9).
 fn md_and_dsmc(case: &str, alpha: f64, run_text: &str, md_table: &str) -> (Outcome, Outcome) {
-    let mut p = params(&input(case, alpha, alpha, 2.0, 15.0, 5.0, run_text, md_table));
-    p.engine = granseg_core::Engine::Md;
-    let md = run(&p);
+    let md = md_run(case, alpha, 2.0, run_text, md_table);
     let dsmc = run(&params(&input(case, alpha, alpha, 2.0, 15.0, 5.0, run_text, "")));
     (md, dsmc)
+}
+
+/// An MD run at α = α0 = `alpha`, mass ratio `mu`, h = 15, T+/T− = 5 in `case`.
+fn md_run(case: &str, alpha: f64, mu: f64, run_text: &str, md_table: &str) -> Outcome {
+    let mut p = params(&input(case, alpha, alpha, mu, 15.0, 5.0, run_text, md_table));
+    p.engine = granseg_core::Engine::Md;
+    run(&p)
 }
 
 /// Case II: MD's bulk energy balance within `MD_IMBALANCE`, and its a* at balance (a*/√(1 + δ)
