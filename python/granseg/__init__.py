@@ -297,8 +297,10 @@ class Simulation:
         # As `granseg run` words it: the file, then what is wrong with it.
         try:
             text = data.decode("utf-8")
-        except UnicodeDecodeError:
-            raise ValueError(f"{os.fspath(path)}: stream did not contain valid UTF-8") from None
+        except UnicodeDecodeError as e:
+            raise ValueError(
+                f"{os.fspath(path)}: not a text file (byte {e.start} is not UTF-8): the input is a TOML text file"
+            ) from None
         try:
             settings = tomllib.loads(text)
         except tomllib.TOMLDecodeError as e:

@@ -178,14 +178,14 @@ def test_a_file_that_is_not_toml_is_a_value_error_naming_it(tmp_path):
     # As `granseg run` says it: the file, then what is wrong with it.
     binary = tmp_path / "binary.toml"
     binary.write_bytes(bytes(range(256)))
-    with pytest.raises(ValueError, match=r"binary\.toml: stream did not contain valid UTF-8"):
+    with pytest.raises(ValueError, match=r"binary\.toml: not a text file \(byte 128 is not UTF-8\)"):
         granseg.Simulation.from_toml(binary)
     broken = tmp_path / "broken.toml"
     broken.write_text("engine = \n")
     with pytest.raises(ValueError, match=r"broken\.toml: "):
         granseg.Simulation.from_toml(broken)
     out = subprocess.run([BIN, "run", str(binary), "--out", str(tmp_path / "out")], capture_output=True, text=True)
-    assert out.returncode == 2 and "stream did not contain valid UTF-8" in out.stderr
+    assert out.returncode == 2 and "binary.toml: not a text file (byte 128 is not UTF-8)" in out.stderr
 
 
 def test_wrong_kinds_of_settings_are_named():
