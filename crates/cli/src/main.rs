@@ -15,6 +15,7 @@ mod sweep_cmd;
 mod table;
 mod theory_cmd;
 mod theory_gravity;
+mod theory_profile;
 mod values;
 
 use clap::{Parser, Subcommand};

@@ -15,6 +15,7 @@ pub mod config;
 pub mod forcing;
 pub mod grid;
 pub mod memory;
+pub mod moments;
 pub mod output;
 pub mod params;
 pub mod random;
